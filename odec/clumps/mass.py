@@ -1,0 +1,111 @@
+"""Mass properties of a union of overlapping spheres, integrated on a fine grid.
+
+The dissertation (equation 2.17) scales the density of a clump so that the sum of its sphere masses equals the grain
+mass, which double-counts every overlap in the inertia. Here the union itself is integrated: each grid cell whose centre
+lies in at least one sphere counts once.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Per unit density, in the clump's length unit L: volume (L^3), centre (L), inertia about the centre (L^5)."""
+
+    volume: float
+    centre: np.ndarray
+    inertia: np.ndarray
+    grid_cells: int
+
+    @property
+    def principal_moments(self):
+        return np.linalg.eigvalsh(self.inertia)
+
+    @property
+    def equivalent_diameter(self):
+        """Diameter of the sphere of equal volume (L)."""
+        return float((6.0 * self.volume / np.pi) ** (1.0 / 3.0))
+
+    def as_dict(self):
+        return {
+            "volume": self.volume,
+            "centre": self.centre.tolist(),
+            "inertia_per_density": self.inertia.tolist(),
+            "equivalent_diameter": self.equivalent_diameter,
+            "grid_cells_across": self.grid_cells,
+        }
+
+
+def check_spheres(centres, radii, *, name="clump"):
+    """Return ``(centres (n, 3), radii (n,))`` as float arrays, refusing NaN, r <= 0 and empty input."""
+    centres = np.asarray(centres, dtype=float)
+    radii = np.asarray(radii, dtype=float)
+    if centres.ndim != 2 or centres.shape[1] != 3 or radii.shape != (centres.shape[0],):
+        raise InputError(f"{name}: centres must be (n, 3) and radii (n,), got {centres.shape} and {radii.shape}")
+    if len(radii) == 0:
+        raise InputError(f"{name} holds no sphere")
+    if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(radii))):
+        raise InputError(f"{name} holds NaN or infinite values")
+    if np.any(radii <= 0):
+        raise InputError(f"{name} has a radius <= 0")
+    return centres, radii
+
+
+def union_mass_properties(centres, radii, *, cells_across=160):
+    """Volume, centre and inertia tensor (unit density) of the union of spheres.
+
+    Parameters
+    ----------
+    centres : (n, 3) array
+    radii : (n,) array
+    cells_across : int
+        Grid cells across the largest extent of the union's bounding box; the relative volume error falls as
+        roughly ``1 / cells_across**2`` for smooth unions (about 1e-4 at the default).
+
+    Returns
+    -------
+    MassProperties
+    """
+    centres, radii = check_spheres(centres, radii)
+    low = (centres - radii[:, None]).min(axis=0)
+    high = (centres + radii[:, None]).max(axis=0)
+    h = float((high - low).max()) / cells_across
+    shape = np.ceil((high - low) / h).astype(int) + 1
+    inside = np.zeros(shape, dtype=bool)
+    axes = [low[k] + h * (np.arange(shape[k]) + 0.5) for k in range(3)]
+    for c, r in zip(centres, radii):
+        lo = np.clip(np.floor((c - r - low) / h).astype(int), 0, shape - 1)
+        hi = np.clip(np.ceil((c + r - low) / h).astype(int) + 1, 0, shape)
+        x, y, z = (axes[k][lo[k]:hi[k]] - c[k] for k in range(3))
+        ball = x[:, None, None] ** 2 + y[None, :, None] ** 2 + z[None, None, :] ** 2 <= r * r
+        inside[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] |= ball
+    idx = np.nonzero(inside)
+    points = np.stack([axes[k][idx[k]] for k in range(3)], axis=1)
+    cell = h ** 3
+    volume = len(points) * cell
+    centre = points.mean(axis=0)
+    d = points - centre
+    second = d.T @ d * cell  # integral of x_i x_j
+    inertia = np.eye(3) * np.trace(second) - second
+    inertia += np.eye(3) * volume * h * h / 6.0  # each cell's own moment about its centre
+    return MassProperties(volume=float(volume), centre=centre, inertia=inertia, grid_cells=cells_across)
+
+
+def density_scaling_properties(centres, radii):
+    """The dissertation's baseline (equation 2.17): sum the spheres as if they did not overlap.
+
+    Returns the naive volume (sum of sphere volumes) and the naive inertia about the union's centre, both per unit
+    density, for comparison with :func:`union_mass_properties`.
+    """
+    centres, radii = check_spheres(centres, radii)
+    vols = 4.0 / 3.0 * np.pi * radii ** 3
+    centre = (vols[:, None] * centres).sum(axis=0) / vols.sum()
+    d = centres - centre
+    inertia = np.zeros((3, 3))
+    for v, r, dv in zip(vols, radii, d):
+        inertia += v * (0.4 * r * r * np.eye(3) + (dv @ dv) * np.eye(3) - np.outer(dv, dv))
+    return float(vols.sum()), centre, inertia

@@ -1,0 +1,218 @@
+"""The one module that knows how to find, launch and judge the LIGGGHTS binary.
+
+A run succeeds only when the binary exited 0, the script's sentinel line was printed and no particle was lost.
+LIGGGHTS exits 0 when it is interrupted (it writes ``restart_forced_liggghts_<step>.data``), so the exit status alone
+proves nothing.
+"""
+
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import LiggghtsNotFoundError, LiggghtsRunError
+
+SENTINEL = "ODEC_RUN_COMPLETE"
+INSTALL_HINT = (
+    "install it with 'apt-get install -y liggghts' (Debian/Ubuntu), "
+    "or point the ODEC_LIGGGHTS environment variable at the binary"
+)
+_STEP_LINE = re.compile(r"^\s*(\d+)\s+\d+\s")  # thermo rows start with step, atoms
+_LOST = re.compile(r"ODEC_LOST\s+(-?\d+)")
+
+
+@dataclass
+class RunOutcome:
+    """What a finished, successful run left: its directory, elapsed seconds and the sentinel line's fields."""
+
+    run_dir: Path
+    seconds: float
+    sentinel_fields: dict
+    steps: int
+
+
+class LiggghtsProfile:
+    """How to run LIGGGHTS here: which binary and how to launch it.
+
+    Parameters
+    ----------
+    binary : str or path, optional
+        The binary; default ``$ODEC_LIGGGHTS``, else ``liggghts`` on PATH.
+    """
+
+    def __init__(self, binary=None):
+        self.binary = self._find(binary)
+        self._version = None
+
+    @staticmethod
+    def _find(binary):
+        candidate = binary or os.environ.get("ODEC_LIGGGHTS") or "liggghts"
+        found = shutil.which(str(candidate))
+        if found is None:
+            origin = "ODEC_LIGGGHTS" if (binary is None and os.environ.get("ODEC_LIGGGHTS")) else "binary"
+            raise LiggghtsNotFoundError(f"LIGGGHTS {origin} {str(candidate)!r} not found: {INSTALL_HINT}")
+        return found
+
+    def version(self):
+        """The binary's first output line, e.g. ``LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, ...)``."""
+        if self._version is None:
+            # LIGGGHTS prints its version and then reads the (empty) input.
+            proc = subprocess.run(
+                [self.binary, "-log", "none"], input="", capture_output=True, text=True, timeout=60
+            )
+            lines = [l for l in proc.stdout.splitlines() if l.startswith("LIGGGHTS")]
+            self._version = lines[0].strip() if lines else proc.stdout.strip().splitlines()[0]
+        return self._version
+
+    def run(self, run_dir, script="in.liggghts", *, total_steps=None, timeout=None, progress=None):
+        """Run ``script`` inside ``run_dir`` and judge the outcome.
+
+        Writes ``log.liggghts`` (LIGGGHTS' log), ``screen.txt`` (everything the binary printed) and updates
+        ``run.json`` (status, version, seconds). ``progress(steps_done, total_steps)`` is called as thermo rows arrive.
+        Raises LiggghtsRunError on any failure; returns a RunOutcome otherwise.
+        """
+        run_dir = Path(run_dir)
+        _update_run_json(run_dir, status="running", liggghts_version=self.version(), liggghts_binary=self.binary)
+        env = dict(os.environ, OMPI_MCA_plm_rsh_agent="", PYTHONUNBUFFERED="1")
+        started = time.monotonic()
+        screen_path = run_dir / "screen.txt"
+        last_step = 0
+        killed_by = None
+        with open(screen_path, "w") as screen:
+            # stdbuf makes the binary's stdout line-buffered so progress and late errors are captured.
+            command = [self.binary, "-in", script, "-log", "log.liggghts", "-echo", "none"]
+            if shutil.which("stdbuf"):
+                command = ["stdbuf", "-oL", "-eL"] + command
+            proc = subprocess.Popen(
+                command, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL, text=True, bufsize=1, env=env, start_new_session=True,
+            )
+            timer = None
+            if timeout:
+                def _expire():
+                    nonlocal killed_by
+                    killed_by = "timed out"
+                    _terminate(proc)
+                timer = threading.Timer(timeout, _expire)
+                timer.start()
+            try:
+                for line in proc.stdout:
+                    screen.write(line)
+                    match = _STEP_LINE.match(line)
+                    if match:
+                        last_step = int(match.group(1))
+                        if progress is not None:
+                            progress(last_step, total_steps)
+                proc.wait()
+            except KeyboardInterrupt:
+                killed_by = "interrupted"
+                _terminate(proc)
+                raise_after = True
+            else:
+                raise_after = False
+            finally:
+                if timer is not None:
+                    timer.cancel()
+        seconds = time.monotonic() - started
+        try:
+            outcome = judge_run(run_dir, returncode=proc.returncode, killed_by=killed_by)
+        except LiggghtsRunError as error:
+            _update_run_json(run_dir, status="failed", failure=error.reason, seconds=seconds, last_step=last_step)
+            if raise_after:
+                raise KeyboardInterrupt from error
+            raise
+        _update_run_json(run_dir, status="complete", seconds=seconds, last_step=last_step, failure=None)
+        return RunOutcome(run_dir=run_dir, seconds=seconds, sentinel_fields=outcome, steps=last_step)
+
+
+def _terminate(proc):
+    """Stop LIGGGHTS and whatever it started (SIGTERM, then SIGKILL)."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=10)
+    except (ProcessLookupError, subprocess.TimeoutExpired):
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+def judge_run(run_dir, *, returncode, killed_by=None):
+    """Decide from what a run left whether it succeeded; return the sentinel's ``key=value`` fields.
+
+    Raises LiggghtsRunError quoting the first ``ERROR:`` line, or saying "interrupted", "timed out",
+    "exit status N", "no sentinel" or "N particles lost".
+    """
+    run_dir = Path(run_dir)
+    screen = (run_dir / "screen.txt").read_text(errors="replace") if (run_dir / "screen.txt").exists() else ""
+    log_path = run_dir / "log.liggghts"
+    log = log_path.read_text(errors="replace") if log_path.exists() else ""
+    for text in (screen, log):
+        for line in text.splitlines():
+            if line.lstrip().startswith("ERROR"):
+                raise LiggghtsRunError(line.strip(), run_dir)
+    if killed_by:
+        raise LiggghtsRunError(killed_by, run_dir)
+    if list(run_dir.glob("restart_forced_liggghts_*")):
+        raise LiggghtsRunError("interrupted (LIGGGHTS wrote a forced restart file)", run_dir)
+    if returncode != 0:
+        if returncode < 0:
+            raise LiggghtsRunError(f"interrupted (killed by signal {-returncode})", run_dir)
+        raise LiggghtsRunError(f"exit status {returncode}", run_dir)
+    sentinel = [l for l in screen.splitlines() if l.startswith(SENTINEL)]
+    if not sentinel:
+        raise LiggghtsRunError("interrupted: the script's final sentinel line was never printed", run_dir)
+    fields = dict(f.split("=", 1) for f in sentinel[-1].split()[1:] if "=" in f)
+    lost = int(float(fields.get("lost", 0)))
+    if lost != 0:
+        raise LiggghtsRunError(f"{lost} particles lost", run_dir)
+    return fields
+
+
+def _update_run_json(run_dir, **fields):
+    """Merge ``fields`` into ``run_dir/run.json``, written atomically."""
+    path = Path(run_dir) / "run.json"
+    data = json.loads(path.read_text()) if path.exists() else {}
+    data.update(fields)
+    write_json_atomic(path, data)
+
+
+def write_json_atomic(path, data):
+    """Write JSON to ``path`` through a temporary file and a rename, so no reader sees half a file."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=_json_default) + "\n")
+    os.replace(tmp, path)
+
+
+def _json_default(value):
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    raise TypeError(f"cannot write {type(value).__name__} to JSON")
+
+
+def print_progress(label):
+    """A progress callback that rewrites one line on stderr: ``label: step N / total (p %)``."""
+    state = {"last": 0.0}
+
+    def report(step, total):
+        now = time.monotonic()
+        if now - state["last"] < 1.0:
+            return
+        state["last"] = now
+        if total:
+            sys.stderr.write(f"\r{label}: step {step} / {total} ({100.0 * step / total:5.1f} %)   ")
+        else:
+            sys.stderr.write(f"\r{label}: step {step}   ")
+        sys.stderr.flush()
+
+    return report

@@ -1,0 +1,1 @@
+"""The direct shear test: settings, run directories, analysis of histories and friction envelopes."""

@@ -1,0 +1,364 @@
+"""Settings of a direct shear test and the LIGGGHTS run directory they make (an input set, written but not run).
+
+Every number that reaches a LIGGGHTS script passes through here as a float or int and is written by Python's own
+formatting, so no configuration value can inject a LIGGGHTS command.
+"""
+
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..clumps.io import format_multisphere
+from ..clumps.mass import check_spheres, union_mass_properties
+from ..errors import InputError
+from ..liggghts import stl
+from ..liggghts.seeds import liggghts_seeds
+from ..validation import number_in_range, positive_integer, positive_number
+from .gradation import Gradation
+
+CONTACT_MODELS = ("hertz", "hooke/stiffness")
+
+
+@dataclass(frozen=True)
+class GrainShape:
+    """One grain shape, normalised: equivalent diameter 1, centre of mass at the origin.
+
+    ``centres``/``radii`` describe the sub-spheres (one sphere of radius 0.5 for a plain sphere);
+    ``inertia`` is the inertia tensor per unit density of the normalised shape (exact union, not summed spheres).
+    """
+
+    name: str
+    centres: np.ndarray
+    radii: np.ndarray
+    inertia: np.ndarray
+    is_sphere: bool
+
+    @classmethod
+    def sphere(cls):
+        inertia = np.eye(3) * (np.pi / 6.0) * 0.1  # (2/5) m r^2 with m = pi/6, r = 1/2
+        return cls("sphere", np.zeros((1, 3)), np.array([0.5]), inertia, True)
+
+    @classmethod
+    def from_spheres(cls, name, centres, radii, *, cells_across=160):
+        """Normalise a clump: rescale to unit equivalent diameter of the union, move its centre of mass to 0."""
+        centres, radii = check_spheres(centres, radii, name=f"clump {name!r}")
+        props = union_mass_properties(centres, radii, cells_across=cells_across)
+        scale = 1.0 / props.equivalent_diameter
+        unit = union_mass_properties((centres - props.centre) * scale, radii * scale, cells_across=cells_across)
+        return cls(name, (centres - props.centre) * scale - unit.centre, radii * scale, unit.inertia, False)
+
+    @property
+    def volume(self):
+        """Volume of the normalised shape (= pi/6, the unit-diameter sphere's)."""
+        return math.pi / 6.0
+
+    @property
+    def bounding_radius(self):
+        return float(np.max(np.linalg.norm(self.centres, axis=1) + self.radii))
+
+    @property
+    def smallest_radius(self):
+        return float(self.radii.min())
+
+
+@dataclass(frozen=True)
+class ShearSettings:
+    """A 3D direct shear test. Lengths in mm, stresses in kPa, moduli in Pa, density in kg/m3, time in s."""
+
+    sigma_kpa: float = 200.0
+    grains: int = 800
+    seed: int = 1
+    gradation: Gradation = field(default_factory=lambda: Gradation.from_d50_cu(0.375, 1.5))
+    box_length_mm: float = 4.0
+    box_width_mm: float = 4.0
+    friction: float = 0.5
+    wall_friction: float = 0.3
+    density: float = 2500.0
+    youngs_modulus_pa: float = 1.0e8
+    poisson_ratio: float = 0.3
+    restitution: float = 0.5
+    contact_model: str = "hertz"
+    stiffness_n_per_m: float = 1.0e4  # hooke/stiffness only: kn = kt (N/m)
+    timestep_fraction: float = 0.2
+    inertial_number: float = 1.0e-3
+    shear_displacement_mm: float | None = None  # default 0.1 * box length
+    history_rows: int = 400
+
+    def __post_init__(self):
+        positive_number("sigma_kpa (normal stress)", self.sigma_kpa)
+        positive_integer("grains", self.grains)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError(f"seed must be a non-negative whole number, got {self.seed!r}")
+        for name in ("box_length_mm", "box_width_mm", "density", "youngs_modulus_pa", "stiffness_n_per_m"):
+            positive_number(name, getattr(self, name))
+        number_in_range("friction", self.friction, 0.0, 10.0)
+        number_in_range("wall_friction", self.wall_friction, 0.0, 10.0)
+        number_in_range("poisson_ratio", self.poisson_ratio, 0.0, 0.49)
+        number_in_range("restitution", self.restitution, 0.05, 1.0)
+        number_in_range("timestep_fraction", self.timestep_fraction, 1e-3, 0.5)
+        number_in_range("inertial_number", self.inertial_number, 1e-6, 0.1)
+        positive_integer("history_rows", self.history_rows)
+        if self.contact_model not in CONTACT_MODELS:
+            raise InputError(f"contact_model must be one of {CONTACT_MODELS}, got {self.contact_model!r}")
+        if self.contact_model == "hertz" and not 5e6 <= self.youngs_modulus_pa <= 1e9:
+            raise InputError(f"youngs_modulus_pa must lie in [5e6, 1e9] Pa for LIGGGHTS, got {self.youngs_modulus_pa!r}")
+        if self.shear_displacement_mm is not None:
+            positive_number("shear_displacement_mm", self.shear_displacement_mm)
+        if not isinstance(self.gradation, Gradation):
+            raise InputError("gradation must be a Gradation")
+        d50 = self.gradation.d50_mm
+        if min(self.box_length_mm, self.box_width_mm) < 5.0 * d50:
+            raise InputError(
+                f"box {self.box_length_mm} x {self.box_width_mm} mm is smaller than five median grains "
+                f"(D50 = {d50:.4g} mm); enlarge the box or use smaller grains"
+            )
+
+    @property
+    def shear_mm(self):
+        return self.shear_displacement_mm if self.shear_displacement_mm is not None else 0.1 * self.box_length_mm
+
+    def as_dict(self):
+        data = asdict(self)
+        data["gradation"] = {"sizes_mm": list(self.gradation.sizes_mm),
+                             "mass_fractions": list(self.gradation.mass_fractions)}
+        data["shear_displacement_mm"] = self.shear_mm
+        return data
+
+
+def rayleigh_time(radius_m, density, youngs_modulus_pa, poisson_ratio):
+    """Rayleigh wave time (s) of a sphere of ``radius_m``: pi r sqrt(rho/G) / (0.1631 nu + 0.8766)."""
+    shear_modulus = youngs_modulus_pa / (2.0 * (1.0 + poisson_ratio))
+    return math.pi * radius_m * math.sqrt(density / shear_modulus) / (0.1631 * poisson_ratio + 0.8766)
+
+
+@dataclass(frozen=True)
+class DerivedQuantities:
+    """Numbers computed from the settings and the shape; all SI. Written to run.json."""
+
+    timestep_s: float
+    smallest_subsphere_m: float
+    shear_velocity_m_s: float
+    estimated_height_m: float
+    lower_height_m: float
+    fill_height_m: float
+    solid_volume_m3: float
+    shear_steps: int
+    history_every: int
+
+
+def derive(settings, shape):
+    """Time step (Rayleigh time of the smallest sub-sphere), shear velocity (inertial number) and box heights."""
+    sizes = np.asarray(settings.gradation.sizes_mm) * 1e-3
+    fractions = settings.gradation.number_fractions(shape.volume)
+    mean_volume = float(np.sum(fractions * shape.volume * sizes ** 3))
+    mean_bounding = float(np.sum(fractions * (4.0 / 3.0) * math.pi * (shape.bounding_radius * sizes) ** 3))
+    solid = settings.grains * mean_volume
+    area = settings.box_length_mm * settings.box_width_mm * 1e-6
+    # Heights: the lower half is half of a dense (phi = 0.64) sample, so the shear plane stays inside the sample.
+    estimated_height = solid / (0.60 * area)
+    lower_height = 0.5 * solid / (0.64 * area)
+    fill_height = settings.grains * mean_bounding / (0.30 * area)
+    r_min = shape.smallest_radius * sizes.min()
+    if settings.contact_model == "hertz":
+        dt = settings.timestep_fraction * rayleigh_time(r_min, settings.density, settings.youngs_modulus_pa,
+                                                         settings.poisson_ratio)
+    else:
+        m_min = settings.density * 4.0 / 3.0 * math.pi * r_min ** 3
+        dt = settings.timestep_fraction * math.pi * math.sqrt(m_min / settings.stiffness_n_per_m)
+    d50 = settings.gradation.d50_mm * 1e-3
+    sigma = settings.sigma_kpa * 1e3
+    # inertial number I = (v / H) d50 sqrt(rho / sigma)
+    velocity = settings.inertial_number * estimated_height / (d50 * math.sqrt(settings.density / sigma))
+    steps = int(math.ceil(settings.shear_mm * 1e-3 / (velocity * dt)))
+    every = max(1, steps // settings.history_rows)
+    return DerivedQuantities(dt, r_min, velocity, estimated_height, lower_height, fill_height, solid, steps, every)
+
+
+def _liggghts_number(value):
+    """A number as LIGGGHTS reads it; refuses anything that is not a finite int or float."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"not a number for a LIGGGHTS script: {value!r}")
+    if not math.isfinite(value):
+        raise InputError(f"not a finite number for a LIGGGHTS script: {value!r}")
+    return str(int(value)) if isinstance(value, (int, np.integer)) else repr(float(value))
+
+
+def _variables(values):
+    return "".join(f"variable        {name} equal {_liggghts_number(v)}\n" for name, v in values.items())
+
+
+def template_text(name="shear3d.in"):
+    """The text of a LIGGGHTS script template from ``liggghts_templates/``.
+
+    A source checkout (or an editable install) reads the repository's folder; a wheel carries a copy as
+    ``odec.liggghts_templates``.
+    """
+    checkout = Path(__file__).resolve().parents[2] / "liggghts_templates" / name
+    if checkout.is_file():
+        return checkout.read_text()
+    return resources.files("odec.liggghts_templates").joinpath(name).read_text()
+
+
+@dataclass
+class ShearInputSet:
+    """The files of one shear-test run directory: name -> text. ``write(directory)`` puts them on disk."""
+
+    files: dict
+    parameters: dict
+
+    def write(self, directory):
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        for name, text in self.files.items():
+            (directory / name).write_text(text)
+        return directory
+
+
+def make_input_set(settings, shape, *, source_clump_text=None):
+    """Build the run directory contents for ``settings`` with grains of ``shape`` (pure: writes nothing)."""
+    d = derive(settings, shape)
+    L = settings.box_length_mm * 1e-3
+    W = settings.box_width_mm * 1e-3
+    d_max = max(settings.gradation.sizes_mm) * 1e-3
+    shear = settings.shear_mm * 1e-3
+    flange_w = shear + 2.0 * d_max
+    zbot = -d.lower_height_m
+    zfill_hi = zbot + d.fill_height_m
+    zplaten0 = zfill_hi + 0.25 * d_max
+    ztop = zplaten0 + 0.5 * d_max
+    margin = 2.0 * d_max
+    n_classes = len(settings.gradation.sizes_mm)
+    seeds = liggghts_seeds(settings.seed, n_classes + 2)
+    sigma = settings.sigma_kpa * 1e3
+    d50 = settings.gradation.d50_mm * 1e-3
+    # Servo: saturating speed vservo; force-error gain 2. The platen approaches at ~ vservo, then settles.
+    vservo = max(20.0 * d.shear_velocity_m_s, 0.05)
+    cons_chunk = max(200, int(round(0.05 * d50 / (vservo * d.timestep_s))))
+    cons_budget_steps = int(10.0 * (zplaten0 - zbot) / (vservo * d.timestep_s))
+    params = {
+        "L": L, "W": W, "zbot": zbot, "ztop": ztop, "zplaten0": zplaten0,
+        "xlo": -L / 2 - flange_w - margin, "xhi": L / 2 + flange_w + shear + margin,
+        "ylo": -W / 2 - flange_w - margin, "yhi": W / 2 + flange_w + margin,
+        "zlo": zbot - margin, "zhi": ztop + margin,
+        "box_xlo": -L / 2 - d_max, "box_xhi": L / 2 + shear + d_max, "box_ylo": -W / 2, "box_yhi": W / 2,
+        "fill_xlo": -L / 2, "fill_xhi": L / 2, "fill_ylo": -W / 2, "fill_yhi": W / 2,
+        "fill_zlo": zbot, "fill_zhi": zfill_hi,
+        "skin": 0.4 * d.smallest_subsphere_m, "dt": d.timestep_s,
+        "sigma": sigma, "d50": d50, "ngrains": settings.grains, "seed_insert": seeds[-1],
+        "v_insert": -0.5 * vservo,
+        "vservo": vservo, "servo_gain": 2.0, "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
+        "nhist": d.history_every, "nthermo": max(100, d.shear_steps // 100),
+        "cons_chunk": cons_chunk, "cons_max_chunks": max(10, cons_budget_steps // cons_chunk),
+        "force_tol": 0.02, "ke_tol": 1e-4,
+    }
+    files = {
+        "in.shear": template_text("shear3d.in"),
+        "params.in": "# odec: parameters of this run (SI units). Generated; edit in.shear's logic, not these.\n"
+        + _variables(params),
+        "contact.in": _contact_text(settings),
+        "particles.in": _particles_text(settings, shape, seeds),
+        "lower_box.stl": stl.format_ascii_stl(
+            [(a, b, c) for a, b, c in stl.plate(-L / 2, L / 2, -W / 2, W / 2, zbot)]
+            + stl.box_walls(-L / 2, L / 2, -W / 2, W / 2, zbot, 0.0)
+            + stl.flange(-L / 2, L / 2, -W / 2, W / 2, 0.0, flange_w), "lower_box"),
+        "upper_box.stl": stl.format_ascii_stl(
+            stl.box_walls(-L / 2, L / 2, -W / 2, W / 2, 0.0, ztop)
+            + stl.flange(-L / 2, L / 2, -W / 2, W / 2, 0.0, flange_w), "upper_box"),
+        "platen.stl": stl.format_ascii_stl(stl.plate(-L / 2, L / 2, -W / 2, W / 2, zplaten0), "platen"),
+    }
+    if not shape.is_sphere:
+        files["clump.multisphere"] = format_multisphere(
+            shape.centres, shape.radii,
+            comment=f"odec: clump {shape.name}, normalised to equivalent diameter 1, centre of mass at origin")
+        if source_clump_text is not None:
+            files["clump_source.multisphere"] = source_clump_text
+    parameters = {
+        "settings": settings.as_dict(),
+        "shape": {"name": shape.name, "spheres_per_grain": int(len(shape.radii)),
+                  "bounding_radius_per_diameter": shape.bounding_radius},
+        "derived": asdict(d),
+        "liggghts_variables": params,
+        "seeds": {"user_seed": settings.seed, "templates": seeds[:n_classes], "distribution": seeds[n_classes],
+                  "insertion": seeds[-1]},
+        "odec_version": __version__,
+    }
+    files["parameters.json"] = json.dumps(parameters, indent=2, sort_keys=True) + "\n"
+    return ShearInputSet(files=files, parameters=parameters)
+
+
+def _contact_text(s):
+    n_types = 3
+    mu = [[s.friction, s.wall_friction, 0.0], [s.wall_friction, s.wall_friction, 0.0], [0.0, 0.0, 0.0]]
+    lines = ["# odec: contact model. Atom types: 1 grains, 2 box walls, 3 frictionless platen."]
+    if s.contact_model == "hertz":
+        lines.append("variable        wall_model string hertz")
+        lines.append("pair_style      gran model hertz tangential history")
+    else:
+        lines.append("variable        wall_model string hooke/stiffness")
+        lines.append("pair_style      gran model hooke/stiffness tangential history")
+        kn = _liggghts_number(float(s.stiffness_n_per_m))
+        kt = _liggghts_number(float(s.stiffness_n_per_m))
+        lines.append(f"fix             m_kn all property/global kn peratomtypepair {n_types} " + " ".join([kn] * 9))
+        lines.append(f"fix             m_kt all property/global kt peratomtypepair {n_types} " + " ".join([kt] * 9))
+    lines.append("pair_coeff      * *")
+    e = _liggghts_number(float(s.youngs_modulus_pa))
+    nu = _liggghts_number(float(s.poisson_ratio))
+    rest = _liggghts_number(float(s.restitution))
+    lines.append(f"fix             m_E all property/global youngsModulus peratomtype {e} {e} {e}")
+    lines.append(f"fix             m_nu all property/global poissonsRatio peratomtype {nu} {nu} {nu}")
+    lines.append(f"fix             m_e all property/global coefficientRestitution peratomtypepair {n_types} "
+                 + " ".join([rest] * 9))
+    lines.append(f"fix             m_mu all property/global coefficientFriction peratomtypepair {n_types} "
+                 + " ".join(_liggghts_number(float(v)) for row in mu for v in row))
+    if s.contact_model == "hooke/stiffness":
+        lines.append("fix             m_vc all property/global characteristicVelocity scalar 0.1")
+    return "\n".join(lines) + "\n"
+
+
+def _particles_text(s, shape, seeds):
+    sizes = np.asarray(s.gradation.sizes_mm) * 1e-3
+    lines = ["# odec: grain templates (one per size class), their mass-fraction distribution, the integrator."]
+    names = []
+    for k, size in enumerate(sizes):
+        name = f"pts{k + 1}"
+        names.append(name)
+        rho = _liggghts_number(float(s.density))
+        if shape.is_sphere:
+            lines.append(f"fix             {name} all particletemplate/sphere {seeds[k]} atom_type 1 "
+                         f"density constant {rho} radius constant {_liggghts_number(float(0.5 * size))}")
+        else:
+            mass = s.density * shape.volume * size ** 3
+            inertia = s.density * shape.inertia * size ** 5
+            tensor = " ".join(_liggghts_number(float(inertia[i, j])) for i, j in
+                              ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))
+            lines.append(
+                f"fix             {name} all particletemplate/multisphere {seeds[k]} atom_type 1 density constant "
+                f"{rho} nspheres {len(shape.radii)} ntry 100000 spheres file clump.multisphere scale "
+                f"{_liggghts_number(float(size))} type {k + 1} mass {_liggghts_number(float(mass))} "
+                f"inertia_tensor {tensor} use_density")
+    weights = " ".join(f"{n} {_liggghts_number(float(f))}" for n, f in zip(names, s.gradation.mass_fractions))
+    lines.append(f"fix             grains all particledistribution/discrete {seeds[len(sizes)]} {len(sizes)} {weights}")
+    if shape.is_sphere:
+        lines.append("fix             integrate all nve/sphere")
+        lines.append("compute         ke_sph all ke")
+        lines.append("variable        ke_grains equal c_ke_sph")
+        lines.append('variable        dump_columns string "id type x y z radius"')
+    else:
+        lines.append("fix             integrate all multisphere")
+        lines.append("compute         ke_ms all ke/multisphere")
+        lines.append("variable        ke_grains equal c_ke_ms")
+        lines.append('variable        dump_columns string "id mol type x y z radius"')
+    return "\n".join(lines) + "\n"
+
+
+def run_key(settings, shape):
+    """A short hash of everything that defines a run (settings and shape), stable across sessions."""
+    payload = json.dumps({"settings": settings.as_dict(), "shape": shape.name,
+                          "spheres": np.round(np.c_[shape.centres, shape.radii], 12).tolist()}, sort_keys=True)
+    return hashlib.sha256(payload.encode()).hexdigest()[:12]
