@@ -23,6 +23,12 @@ from ..validation import number_in_range, positive_integer, positive_number
 from .gradation import Gradation
 
 CONTACT_MODELS = ("hertz", "hooke/stiffness")
+# Volume fraction of bounding spheres in the insertion region: random sequential insertion of spheres jams near
+# 0.38; clumps are checked sphere by sphere, so their bounding spheres may interpenetrate (0.6 measured to work for
+# the 39-sphere Daytona Beach clump). A region too small shows as fewer grains inserted, which fails the run.
+FILL_BOUNDING_FRACTION = {True: 0.3, False: 0.6}
+APPROACH_SPEED = 0.1  # m/s, platen approach onto the settled grains
+PREP_GRAVITY = 200.0 * 9.81  # m/s2, only while the grains settle before the servo takes over
 
 
 @dataclass(frozen=True)
@@ -163,7 +169,7 @@ def derive(settings, shape):
     # Heights: the lower half is half of a dense (phi = 0.64) sample, so the shear plane stays inside the sample.
     estimated_height = solid / (0.60 * area)
     lower_height = 0.5 * solid / (0.64 * area)
-    fill_height = settings.grains * mean_bounding / (0.30 * area)
+    fill_height = settings.grains * mean_bounding / (FILL_BOUNDING_FRACTION[shape.is_sphere] * area)
     r_min = shape.smallest_radius * sizes.min()
     if settings.contact_model == "hertz":
         dt = settings.timestep_fraction * rayleigh_time(r_min, settings.density, settings.youngs_modulus_pa,
@@ -251,7 +257,10 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "fill_zlo": zbot, "fill_zhi": zfill_hi,
         "skin": 0.4 * d.smallest_subsphere_m, "dt": d.timestep_s,
         "sigma": sigma, "d50": d50, "ngrains": settings.grains, "seed_insert": seeds[-1],
-        "v_insert": -0.5 * vservo,
+        "v_insert": -0.5, "vapproach": APPROACH_SPEED, "g_prep": PREP_GRAVITY,
+        "settle_steps": int(1.5 * math.sqrt(2.0 * d.fill_height_m / PREP_GRAVITY) / d.timestep_s) + 100,
+        "drop_steps": 500, "approach_gap": 0.5 * d_max, "approach_chunk": 50,
+        "approach_max_chunks": int(5.0 * (zplaten0 - zbot) / (APPROACH_SPEED * d.timestep_s) / 50) + 10,
         "vservo": vservo, "servo_gain": 2.0, "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
         "nhist": d.history_every, "nthermo": max(100, d.shear_steps // 100),
         "cons_chunk": cons_chunk, "cons_max_chunks": max(10, cons_budget_steps // cons_chunk),

@@ -1,0 +1,184 @@
+"""Readers of what LIGGGHTS writes: log thermo blocks, ``fix print`` histories, ``dump custom`` and ``dump local``.
+
+They need no run and no binary: each takes a path (or text) and returns pandas DataFrames. A file cut short
+(a dump frame with fewer rows than it announced, a history row with a missing column) raises ParseError naming the
+file and line; nothing is silently shortened.
+"""
+
+import gzip
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import ParseError
+
+
+def _read_text(source):
+    """Text of a path (plain or .gz) or of a string holding the text itself; returns (text, name)."""
+    if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source):
+        path = Path(source)
+        try:
+            raw = path.read_bytes()
+        except OSError as exc:
+            raise ParseError(f"cannot read {str(path)!r}: {exc}") from None
+        if path.suffix == ".gz":
+            try:
+                raw = gzip.decompress(raw)
+            except (OSError, EOFError) as exc:
+                raise ParseError(f"{str(path)!r} is not valid gzip: {exc}") from None
+        try:
+            return raw.decode("utf-8"), str(path)
+        except UnicodeDecodeError:
+            raise ParseError(f"{str(path)!r} is not text (binary data)") from None
+    return source, "<text>"
+
+
+def _numbers(fields, name, number):
+    try:
+        return [float(f) for f in fields]
+    except ValueError:
+        raise ParseError(f"{name}, line {number}: non-numeric value in {' '.join(fields)!r}") from None
+
+
+def parse_log_thermo(source):
+    """Thermo blocks of a LIGGGHTS log, one DataFrame per ``run``, columns named as in the header row.
+
+    A block whose run was cut off (no ``Loop time`` line) is returned too, with ``df.attrs["complete"] = False``.
+    """
+    text, name = _read_text(source)
+    blocks = []
+    header = None
+    rows = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        fields = line.split()
+        if fields[:1] == ["Step"]:
+            header, rows, start = fields, [], number
+            continue
+        if header is None:
+            continue
+        if line.startswith("Loop time"):
+            blocks.append(_thermo_frame(header, rows, complete=True))
+            header = None
+            continue
+        if len(fields) == len(header):
+            try:
+                rows.append([float(f) for f in fields])
+                continue
+            except ValueError:
+                pass
+        # Anything else inside a block (warnings, insertion progress) is not a thermo row.
+    if header is not None:
+        blocks.append(_thermo_frame(header, rows, complete=False))
+    return blocks
+
+
+def _thermo_frame(header, rows, *, complete):
+    frame = pd.DataFrame(rows, columns=header)
+    if "Step" in frame:
+        frame["Step"] = frame["Step"].astype(np.int64)
+    frame.attrs["complete"] = complete
+    return frame
+
+
+def parse_fix_print(source):
+    """A ``fix print ... title "a b c" file F`` history: DataFrame with the title's column names."""
+    text, name = _read_text(source)
+    lines = text.splitlines()
+    if not lines:
+        raise ParseError(f"{name} is empty: no history header")
+    columns = lines[0].lstrip("#").split()
+    if not columns:
+        raise ParseError(f"{name}, line 1: no column names")
+    rows = []
+    for number, line in enumerate(lines[1:], start=2):
+        fields = line.split()
+        if not fields or line.startswith("#"):
+            continue
+        if len(fields) != len(columns):
+            raise ParseError(f"{name}, line {number}: {len(fields)} values for {len(columns)} columns")
+        rows.append(_numbers(fields, name, number))
+    frame = pd.DataFrame(rows, columns=columns)
+    if "step" in frame:
+        frame["step"] = frame["step"].astype(np.int64)
+    return frame
+
+
+@dataclass
+class DumpFrame:
+    """One snapshot of a dump: its step, box bounds ((3, 2) array) and data (DataFrame)."""
+
+    step: int
+    box: np.ndarray
+    data: pd.DataFrame
+
+
+def _parse_dump(source, count_item, data_item):
+    text, name = _read_text(source)
+    lines = text.splitlines()
+    frames = []
+    i = 0
+
+    def expect(item):
+        nonlocal i
+        if i >= len(lines) or not lines[i].startswith(item):
+            found = lines[i] if i < len(lines) else "end of file"
+            raise ParseError(f"{name}, line {i + 1}: expected {item!r}, found {found!r}")
+        i += 1
+
+    while i < len(lines):
+        if not lines[i].strip():
+            i += 1
+            continue
+        expect("ITEM: TIMESTEP")
+        try:
+            step = int(lines[i])
+        except (IndexError, ValueError):
+            raise ParseError(f"{name}, line {i + 1}: bad timestep") from None
+        i += 1
+        expect(count_item)
+        try:
+            count = int(lines[i])
+        except (IndexError, ValueError):
+            raise ParseError(f"{name}, line {i + 1}: bad entry count") from None
+        i += 1
+        expect("ITEM: BOX BOUNDS")
+        box = []
+        for _ in range(3):
+            if i >= len(lines):
+                raise ParseError(f"{name}: file ends inside the box bounds of step {step}")
+            box.append(_numbers(lines[i].split()[:2], name, i + 1))
+            i += 1
+        if i >= len(lines) or not lines[i].startswith(data_item):
+            raise ParseError(f"{name}, line {i + 1}: expected {data_item!r}")
+        columns = lines[i][len(data_item):].split()
+        i += 1
+        if i + count > len(lines):
+            raise ParseError(f"{name}: step {step} announces {count} rows but the file ends after "
+                             f"{len(lines) - i}")
+        rows = []
+        for number in range(i, i + count):
+            fields = lines[number].split()
+            if len(fields) != len(columns):
+                raise ParseError(f"{name}, line {number + 1}: {len(fields)} values for {len(columns)} columns")
+            rows.append(_numbers(fields, name, number + 1))
+        i += count
+        data = pd.DataFrame(rows, columns=columns)
+        for column in ("id", "mol", "type"):
+            if column in data:
+                data[column] = data[column].astype(np.int64)
+        frames.append(DumpFrame(step=step, box=np.array(box), data=data))
+    if not frames:
+        raise ParseError(f"{name} holds no dump frame")
+    return frames
+
+
+def parse_dump_custom(source):
+    """Frames of a ``dump custom`` file (``ITEM: ATOMS`` columns, e.g. ``id mol type x y z radius``)."""
+    return _parse_dump(source, "ITEM: NUMBER OF ATOMS", "ITEM: ATOMS")
+
+
+def parse_dump_local(source):
+    """Frames of a ``dump local`` file (``ITEM: ENTRIES`` columns, e.g. contact pairs ``c_contacts[1] c_contacts[2]``)."""
+    return _parse_dump(source, "ITEM: NUMBER OF ENTRIES", "ITEM: ENTRIES")

@@ -1,0 +1,203 @@
+"""From a run's outputs to shear-test results: stress histories, peak and residual strength, packing state,
+and Mohr-Coulomb friction envelopes. Pure computation on parsed data; nothing here runs or writes."""
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError, ParseError
+
+RESIDUAL_FRACTION = 0.2  # residual strength: mean over the last 20 % of the shear displacement
+
+
+def shear_history(raw, *, length_m, width_m):
+    """Convert a raw ``fix print`` shear history (SI) into the test's history table.
+
+    Columns: ``shear_displacement_mm``, ``shear_stress_kpa`` (force on the lower half, flange included, over the
+    current area W (L - d)), ``normal_stress_kpa`` (platen force over the same area), ``dz_mm`` (platen height
+    change since shearing began; positive is dilation).
+    """
+    required = ("disp_m", "zplaten_m", "fz_platen_n", "fx_lower_n")
+    missing = [c for c in required if c not in raw]
+    if missing:
+        raise ParseError(f"shear history lacks columns {missing}")
+    if len(raw) < 2:
+        raise ParseError("shear history has fewer than two rows")
+    d = raw["disp_m"].to_numpy()
+    area = width_m * (length_m - d)
+    return pd.DataFrame({
+        "step": raw["step"].to_numpy() if "step" in raw else np.arange(len(raw)),
+        "shear_displacement_mm": (d - d[0]) * 1e3,
+        "shear_stress_kpa": raw["fx_lower_n"].to_numpy() / area * 1e-3,
+        "normal_stress_kpa": raw["fz_platen_n"].to_numpy() / area * 1e-3,
+        "dz_mm": (raw["zplaten_m"].to_numpy() - raw["zplaten_m"].iloc[0]) * 1e3,
+    })
+
+
+@dataclass(frozen=True)
+class StrengthSummary:
+    """Peak and residual strength of one test (kPa, mm, degrees)."""
+
+    tau_peak_kpa: float
+    displacement_at_peak_mm: float
+    tau_residual_kpa: float
+    sigma_mean_kpa: float
+    dz_final_mm: float
+    dilation_angle_deg: float
+
+
+def strength_summary(history):
+    """Peak shear stress, residual (mean over the last 20 % of displacement), mean normal stress, dilation angle.
+
+    The dilation angle is the steepest slope of height change against shear displacement, each slope fitted by
+    least squares over a window of 10 % of the displacement (positive when the sample dilates).
+    """
+    d = history["shear_displacement_mm"].to_numpy()
+    tau = history["shear_stress_kpa"].to_numpy()
+    dz = history["dz_mm"].to_numpy()
+    if len(d) < 5 or not np.all(np.isfinite(tau)):
+        raise ParseError("shear history too short or not finite to summarise")
+    k = int(np.argmax(tau))
+    tail = d >= d[-1] - RESIDUAL_FRACTION * (d[-1] - d[0])
+    window = max(3, len(d) // 10)
+    slopes = [np.polyfit(d[i:i + window], dz[i:i + window], 1)[0] for i in range(0, len(d) - window + 1)]
+    return StrengthSummary(
+        tau_peak_kpa=float(tau[k]),
+        displacement_at_peak_mm=float(d[k]),
+        tau_residual_kpa=float(tau[tail].mean()),
+        sigma_mean_kpa=float(history["normal_stress_kpa"].mean()),
+        dz_final_mm=float(dz[-1]),
+        dilation_angle_deg=float(math.degrees(math.atan(max(slopes)))),
+    )
+
+
+@dataclass(frozen=True)
+class PackingState:
+    """Void ratio and mechanical coordination number (contacts per grain, grain-grain only)."""
+
+    void_ratio: float
+    coordination_number: float
+    grains: int
+    contacts: int
+
+
+def grain_ids(atoms):
+    """The grain each dumped sphere belongs to: ``mol`` for clumps, ``id`` for plain spheres."""
+    return atoms["mol"].to_numpy() if "mol" in atoms else atoms["id"].to_numpy()
+
+
+def packing_state(atoms, pairs, *, sample_volume_m3, solid_volume_m3):
+    """Void ratio ``V_voids / V_solid`` and coordination number ``2 * distinct grain pairs / grains``.
+
+    ``atoms`` is a ``dump custom`` frame (``id`` and, for clumps, ``mol``); ``pairs`` a ``dump local`` frame of
+    contact pairs (two columns of atom ids). Contacts between spheres of one clump are not counted.
+    """
+    if solid_volume_m3 <= 0 or sample_volume_m3 <= solid_volume_m3:
+        raise InputError(f"sample volume {sample_volume_m3:.4g} m3 must exceed solid volume {solid_volume_m3:.4g} m3")
+    owner = pd.Series(grain_ids(atoms), index=atoms["id"].to_numpy())
+    n_grains = int(owner.nunique())
+    if len(pairs):
+        a = owner.reindex(pairs.iloc[:, 0].to_numpy()).to_numpy()
+        b = owner.reindex(pairs.iloc[:, 1].to_numpy()).to_numpy()
+        if np.any(pd.isna(a)) or np.any(pd.isna(b)):
+            raise ParseError("contact pairs name atoms that are not in the dump")
+        keep = a != b
+        lo, hi = np.minimum(a[keep], b[keep]), np.maximum(a[keep], b[keep])
+        contacts = len(set(zip(lo.tolist(), hi.tolist())))
+    else:
+        contacts = 0
+    return PackingState(
+        void_ratio=float(sample_volume_m3 / solid_volume_m3 - 1.0),
+        coordination_number=float(2.0 * contacts / n_grains),
+        grains=n_grains,
+        contacts=contacts,
+    )
+
+
+def solid_volume(atoms, shape):
+    """Total grain volume (m3) of a dump frame: each grain's size from its largest sphere and the shape."""
+    r = atoms["radius"].to_numpy()
+    if shape.is_sphere:
+        return float(np.sum(4.0 / 3.0 * np.pi * r ** 3))
+    biggest = pd.Series(r).groupby(grain_ids(atoms)).max().to_numpy()
+    size = biggest / shape.radii.max()  # equivalent diameter of each grain (m)
+    return float(np.sum(shape.volume * size ** 3))
+
+
+def escaped_grains(atoms, *, length_m, width_m, zbot_m, zplaten_m, displacement_m):
+    """Grains with a sphere centre outside the box (lower half, upper half shifted by ``displacement_m``)."""
+    x, y, z = (atoms[c].to_numpy() for c in ("x", "y", "z"))
+    r = atoms["radius"].to_numpy()
+    tol = 0.5 * r
+    upper = z > 0
+    x_lo = np.where(upper, -length_m / 2 + displacement_m, -length_m / 2) - tol
+    x_hi = np.where(upper, length_m / 2 + displacement_m, length_m / 2) + tol
+    outside = (x < x_lo) | (x > x_hi) | (np.abs(y) > width_m / 2 + tol) | (z < zbot_m - tol) | (z > zplaten_m + tol)
+    return int(len(set(grain_ids(atoms)[outside].tolist())))
+
+
+@dataclass(frozen=True)
+class FrictionEnvelope:
+    """Mohr-Coulomb envelopes tau = c + sigma tan(phi), peak and residual, over a series of normal stresses."""
+
+    phi_peak_deg: float
+    phi_residual_deg: float
+    phi_peak_free_deg: float
+    c_peak_kpa: float
+    phi_residual_free_deg: float
+    c_residual_kpa: float
+    r2_peak: float
+    r2_residual: float
+    r2_peak_free: float
+    dilation_angle_deg: float
+    points: int
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def _through_origin(sigma, tau):
+    slope = float(np.dot(sigma, tau) / np.dot(sigma, sigma))
+    return slope, _r2(tau, slope * sigma)
+
+
+def _free(sigma, tau):
+    if len(sigma) < 2 or np.ptp(sigma) == 0:
+        return float("nan"), float("nan"), float("nan")
+    slope, intercept = np.polyfit(sigma, tau, 1)
+    return float(slope), float(intercept), _r2(tau, slope * sigma + intercept)
+
+
+def _r2(observed, fitted):
+    ss_tot = float(np.sum((observed - observed.mean()) ** 2))
+    ss_res = float(np.sum((observed - fitted) ** 2))
+    return 1.0 - ss_res / ss_tot if ss_tot > 0 else float("nan")
+
+
+def friction_envelope(sigma_kpa, tau_peak_kpa, tau_residual_kpa, dilation_angles_deg):
+    """Fit envelopes by least squares: through the origin (phi) and with a free intercept (phi, c), with R^2.
+
+    ``sigma_kpa`` is each test's applied normal stress. With a single stress only the through-origin angles are
+    defined; the free-intercept fields are NaN.
+    """
+    sigma = np.asarray(sigma_kpa, dtype=float)
+    peak = np.asarray(tau_peak_kpa, dtype=float)
+    residual = np.asarray(tau_residual_kpa, dtype=float)
+    if sigma.size == 0 or sigma.shape != peak.shape or sigma.shape != residual.shape:
+        raise InputError("friction envelope needs one peak and one residual stress per normal stress")
+    if np.any(~np.isfinite(sigma)) or np.any(sigma <= 0):
+        raise InputError("normal stresses must be finite and > 0")
+    t_peak, r2_peak = _through_origin(sigma, peak)
+    t_res, r2_res = _through_origin(sigma, residual)
+    s_peak, c_peak, r2_peak_free = _free(sigma, peak)
+    s_res, c_res, _ = _free(sigma, residual)
+    deg = lambda t: float(math.degrees(math.atan(t))) if np.isfinite(t) else float("nan")  # noqa: E731
+    return FrictionEnvelope(
+        phi_peak_deg=deg(t_peak), phi_residual_deg=deg(t_res),
+        phi_peak_free_deg=deg(s_peak), c_peak_kpa=c_peak,
+        phi_residual_free_deg=deg(s_res), c_residual_kpa=c_res,
+        r2_peak=r2_peak, r2_residual=r2_res, r2_peak_free=r2_peak_free,
+        dilation_angle_deg=float(np.mean(dilation_angles_deg)), points=int(sigma.size),
+    )

@@ -1,0 +1,214 @@
+"""Glue: write a shear test's run directory, run it with the LIGGGHTS profile, read back and check its results."""
+
+import json
+import os
+import re
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..clumps.builtin import BUILTIN_CLUMPS, builtin_clump
+from ..clumps.io import read_multisphere
+from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
+from ..liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_print
+from ..liggghts.profile import LiggghtsProfile, judge_run, write_json_atomic
+from ..validation import safe_text
+from . import analysis
+from .setup import GrainShape, make_input_set, run_key
+
+
+def load_shape(particles):
+    """``"spheres"``, a built-in clump key (e.g. ``daytona-beach-3d-1``) or a multisphere file -> GrainShape."""
+    spec = safe_text("particles", particles)
+    if spec in ("spheres", "sphere"):
+        return GrainShape.sphere(), None
+    if spec in BUILTIN_CLUMPS:
+        clump = builtin_clump(spec)
+        return GrainShape.from_spheres(spec, clump.centres, clump.radii), None
+    path = Path(spec)
+    centres, radii = read_multisphere(path)
+    name = re.sub(r"[^A-Za-z0-9_.-]+", "_", path.stem) or "clump"
+    return GrainShape.from_spheres(name, centres, radii), path.read_text()
+
+
+@dataclass
+class ShearTestResult:
+    """One test at one normal stress: its summary, packing before and after shearing, history and directory."""
+
+    sigma_kpa: float
+    summary: analysis.StrengthSummary
+    consolidated: analysis.PackingState
+    final: analysis.PackingState
+    history: pd.DataFrame
+    run_dir: Path
+
+    def row(self):
+        return {
+            "sigma_kpa": self.sigma_kpa,
+            "tau_peak_kpa": self.summary.tau_peak_kpa,
+            "tau_residual_kpa": self.summary.tau_residual_kpa,
+            "displacement_at_peak_mm": self.summary.displacement_at_peak_mm,
+            "sigma_measured_kpa": self.summary.sigma_mean_kpa,
+            "dz_final_mm": self.summary.dz_final_mm,
+            "dilation_angle_deg": self.summary.dilation_angle_deg,
+            "void_ratio_consolidated": self.consolidated.void_ratio,
+            "void_ratio_final": self.final.void_ratio,
+            "coordination_consolidated": self.consolidated.coordination_number,
+            "coordination_final": self.final.coordination_number,
+            "grains": self.final.grains,
+            "run_dir": str(self.run_dir),
+        }
+
+
+def prepare_run(settings, shape, run_dir, *, source_clump_text=None, profile=None):
+    """Write the complete run directory (script, parameters, meshes, clump template, run.json); return it."""
+    inputs = make_input_set(settings, shape, source_clump_text=source_clump_text)
+    run_dir = inputs.write(run_dir)
+    version = profile.version() if profile is not None else None
+    write_json_atomic(run_dir / "run.json", {
+        "key": run_key(settings, shape), "status": "prepared", "liggghts_version": version,
+        "parameters": inputs.parameters,
+    })
+    return run_dir
+
+
+def run_shear_test(settings, shape, run_dir, *, profile=None, timeout=None, progress=None, source_clump_text=None):
+    """Prepare, run and read one shear test. Raises LiggghtsRunError if the run fails in any way."""
+    profile = profile or LiggghtsProfile()
+    run_dir = prepare_run(settings, shape, run_dir, source_clump_text=source_clump_text, profile=profile)
+    params = json.loads((run_dir / "parameters.json").read_text())
+    d = params["derived"]
+    total = params["liggghts_variables"]["settle_steps"] + 2000 + d["shear_steps"]
+    profile.run(run_dir, "in.shear", total_steps=total, timeout=timeout, progress=progress)
+    try:
+        result = read_shear_test(run_dir, shape)
+    except (ParseError, InputError) as error:
+        _mark(run_dir, status="failed", failure=f"outputs do not check out: {error}")
+        raise LiggghtsRunError(f"outputs do not check out: {error}", run_dir) from error
+    except LiggghtsRunError as error:
+        _mark(run_dir, status="failed", failure=error.reason)
+        raise
+    _mark(run_dir, results=result.row())
+    return result
+
+
+def _mark(run_dir, **fields):
+    path = Path(run_dir) / "run.json"
+    data = json.loads(path.read_text()) if path.exists() else {}
+    data.update(fields)
+    write_json_atomic(path, data)
+
+
+def read_shear_test(run_dir, shape):
+    """Read a finished run directory into a ShearTestResult, after checking that the run really completed."""
+    run_dir = Path(run_dir)
+    status = json.loads((run_dir / "run.json").read_text()).get("status") if (run_dir / "run.json").exists() else None
+    if status != "complete":
+        raise LiggghtsRunError(f"run status is {status!r}, not 'complete'", run_dir)
+    judge_run(run_dir, returncode=0)  # sentinel present, no ERROR, nothing lost
+    params = json.loads((run_dir / "parameters.json").read_text())
+    _check_insertion(run_dir, params["settings"]["grains"])
+    v = params["liggghts_variables"]
+    L, W, zbot = v["L"], v["W"], v["zbot"]
+    raw = parse_fix_print(run_dir / "shear.txt")
+    expected_rows = params["derived"]["shear_steps"] // params["derived"]["history_every"]
+    if len(raw) < 0.95 * expected_rows:
+        raise ParseError(f"shear history has {len(raw)} rows, expected about {expected_rows}")
+    history = analysis.shear_history(raw, length_m=L, width_m=W)
+    summary = analysis.strength_summary(history)
+    states = []
+    for atoms_file, pairs_file, z_platen, disp in (
+        ("consolidated.dump", "consolidated_pairs.dump", raw["zplaten_m"].iloc[0], 0.0),
+        ("final.dump", "final_pairs.dump", raw["zplaten_m"].iloc[-1], raw["disp_m"].iloc[-1]),
+    ):
+        atoms = parse_dump_custom(run_dir / atoms_file)[-1].data
+        pairs = parse_dump_local(run_dir / pairs_file)[-1].data
+        escaped = analysis.escaped_grains(atoms, length_m=L, width_m=W, zbot_m=zbot, zplaten_m=z_platen,
+                                          displacement_m=disp)
+        if escaped:
+            raise LiggghtsRunError(f"{escaped} particles lost (outside the box in {atoms_file})", run_dir)
+        solid = analysis.solid_volume(atoms, shape)
+        states.append(analysis.packing_state(atoms, pairs, sample_volume_m3=L * W * (z_platen - zbot),
+                                             solid_volume_m3=solid))
+    sigma = params["settings"]["sigma_kpa"]
+    return ShearTestResult(sigma, summary, states[0], states[1], history, run_dir)
+
+
+_INSERTED = re.compile(r"inserted (\d+) particle templates")
+
+
+def _check_insertion(run_dir, wanted):
+    screen = (Path(run_dir) / "screen.txt").read_text(errors="replace")
+    counts = [int(n) for n in _INSERTED.findall(screen)]
+    inserted = counts[0] if counts else 0
+    if inserted != wanted:
+        raise LiggghtsRunError(f"inserted only {inserted} of {wanted} grains (the insertion region was too full)",
+                               run_dir)
+
+
+def run_directory_name(shape, sigma_kpa, seed):
+    return f"{shape.name}_sigma{float(sigma_kpa):g}kPa_seed{seed}"
+
+
+@dataclass
+class SeriesResult:
+    """Tests of one material at several normal stresses, and their envelope."""
+
+    tests: list
+    envelope: analysis.FrictionEnvelope
+
+    @property
+    def table(self):
+        return pd.DataFrame([t.row() for t in self.tests])
+
+
+def run_shear_series(settings, sigmas_kpa, shape, out_dir, *, workers=None, profile=None, timeout=None,
+                     progress_factory=None, source_clump_text=None):
+    """Run one test per normal stress (in parallel), then write results.csv, envelope.json and the plots."""
+    if not sigmas_kpa:
+        raise InputError("at least one normal stress is needed")
+    tests_settings = [replace(settings, sigma_kpa=float(s)) for s in sigmas_kpa]  # validates each sigma
+    profile = profile or LiggghtsProfile()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    workers = workers or min(len(tests_settings), os.cpu_count() or 1)
+
+    def one(s):
+        run_dir = out_dir / run_directory_name(shape, s.sigma_kpa, s.seed)
+        progress = progress_factory(run_dir.name) if progress_factory else None
+        return run_shear_test(s, shape, run_dir, profile=profile, timeout=timeout, progress=progress,
+                              source_clump_text=source_clump_text)
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(one, s) for s in tests_settings]
+        tests, errors = [], []
+        for f in futures:
+            try:
+                tests.append(f.result())
+            except OdecError as error:
+                errors.append(error)
+    if errors:
+        raise errors[0]
+    return finish_series(tests, out_dir)
+
+
+def finish_series(tests, out_dir):
+    """Envelope, results.csv, envelope.json and PNG plots for finished tests."""
+    from .plots import plot_series
+
+    tests = sorted(tests, key=lambda t: t.sigma_kpa)
+    envelope = analysis.friction_envelope(
+        [t.sigma_kpa for t in tests], [t.summary.tau_peak_kpa for t in tests],
+        [t.summary.tau_residual_kpa for t in tests], [t.summary.dilation_angle_deg for t in tests])
+    series = SeriesResult(tests, envelope)
+    out_dir = Path(out_dir)
+    table = series.table
+    tmp = out_dir / ".results.csv.tmp"
+    table.to_csv(tmp, index=False)
+    os.replace(tmp, out_dir / "results.csv")
+    write_json_atomic(out_dir / "envelope.json", envelope.as_dict())
+    plot_series(series, out_dir)
+    return series
