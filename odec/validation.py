@@ -47,6 +47,18 @@ def positive_integer(name, value):
     return int(number)
 
 
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
+def no_control_characters(name, value):
+    """Return ``value`` as text if it holds no control character (newline, tab, NUL, escape ...)."""
+    text = str(value)
+    bad = _CONTROL.search(text)
+    if bad:
+        raise InputError(f"{name} holds a control character {bad.group()!r}: {text!r}")
+    return text
+
+
 def safe_text(name, value):
     """Return ``value`` if it holds no control character nor anything LIGGGHTS would interpret."""
     text = str(value)

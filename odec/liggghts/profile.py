@@ -85,7 +85,7 @@ class LiggghtsProfile:
         screen_path = run_dir / "screen.txt"
         last_step = 0
         killed_by = None
-        with open(screen_path, "w") as screen:
+        with open(screen_path, "w", buffering=1) as screen:
             # stdbuf makes the binary's stdout line-buffered so progress and late errors are captured.
             command = [self.binary, "-in", script, "-log", "log.liggghts", "-echo", "none"]
             if shutil.which("stdbuf"):

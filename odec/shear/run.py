@@ -15,14 +15,14 @@ from ..clumps.io import read_multisphere
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
 from ..liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_print
 from ..liggghts.profile import LiggghtsProfile, judge_run, write_json_atomic
-from ..validation import safe_text
+from ..validation import no_control_characters
 from . import analysis
 from .setup import GrainShape, make_input_set, run_key
 
 
 def load_shape(particles):
     """``"spheres"``, a built-in clump key (e.g. ``daytona-beach-3d-1``) or a multisphere file -> GrainShape."""
-    spec = safe_text("particles", particles)
+    spec = no_control_characters("particles", particles)
     if spec in ("spheres", "sphere"):
         return GrainShape.sphere(), None
     if spec in BUILTIN_CLUMPS:

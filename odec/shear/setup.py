@@ -27,7 +27,10 @@ CONTACT_MODELS = ("hertz", "hooke/stiffness")
 # 0.38; clumps are checked sphere by sphere, so their bounding spheres may interpenetrate (0.6 measured to work for
 # the 39-sphere Daytona Beach clump). A region too small shows as fewer grains inserted, which fails the run.
 FILL_BOUNDING_FRACTION = {True: 0.3, False: 0.6}
-APPROACH_SPEED = 0.1  # m/s, platen approach onto the settled grains
+APPROACH_SPEED = 0.5  # m/s, platen approach onto the settled grains
+# Neighbour skin as a fraction of D50: the settling stage moves grains at metres per second, and a skin much
+# smaller than this rebuilds the lists every few steps (measured: 3x slower for the Daytona clump at 0.026).
+SKIN_FRACTION = 0.1
 PREP_GRAVITY = 200.0 * 9.81  # m/s2, only while the grains settle before the servo takes over
 
 
@@ -255,12 +258,12 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "box_xlo": -L / 2 - d_max, "box_xhi": L / 2 + shear + d_max, "box_ylo": -W / 2, "box_yhi": W / 2,
         "fill_xlo": -L / 2, "fill_xhi": L / 2, "fill_ylo": -W / 2, "fill_yhi": W / 2,
         "fill_zlo": zbot, "fill_zhi": zfill_hi,
-        "skin": 0.4 * d.smallest_subsphere_m, "dt": d.timestep_s,
+        "skin": SKIN_FRACTION * d50, "dt": d.timestep_s,
         "sigma": sigma, "d50": d50, "ngrains": settings.grains, "seed_insert": seeds[-1],
         "v_insert": -0.5, "vapproach": APPROACH_SPEED, "g_prep": PREP_GRAVITY,
         "settle_steps": int(1.5 * math.sqrt(2.0 * d.fill_height_m / PREP_GRAVITY) / d.timestep_s) + 100,
-        "drop_steps": 500, "approach_gap": 0.5 * d_max, "approach_chunk": 50,
-        "approach_max_chunks": int(5.0 * (zplaten0 - zbot) / (APPROACH_SPEED * d.timestep_s) / 50) + 10,
+        "platen_gap": shape.radii.max() * d_max + 0.05 * d50, "approach_chunk": 200,
+        "approach_max_chunks": int(2.0 * (zplaten0 - zbot) / (APPROACH_SPEED * d.timestep_s) / 200) + 10,
         "vservo": vservo, "servo_gain": 2.0, "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
         "nhist": d.history_every, "nthermo": max(100, d.shear_steps // 100),
         "cons_chunk": cons_chunk, "cons_max_chunks": max(10, cons_budget_steps // cons_chunk),
@@ -279,7 +282,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "upper_box.stl": stl.format_ascii_stl(
             stl.box_walls(-L / 2, L / 2, -W / 2, W / 2, 0.0, ztop)
             + stl.flange(-L / 2, L / 2, -W / 2, W / 2, 0.0, flange_w), "upper_box"),
-        "platen.stl": stl.format_ascii_stl(stl.plate(-L / 2, L / 2, -W / 2, W / 2, zplaten0), "platen"),
+        "platen.stl": stl.format_ascii_stl(stl.plate(-L / 2, L / 2, -W / 2, W / 2, 0.0), "platen"),
     }
     if not shape.is_sphere:
         files["clump.multisphere"] = format_multisphere(

@@ -1,0 +1,193 @@
+"""The ``odec`` command: one subcommand per capability, each a thin wrapper of the Python API."""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import OdecError
+from .validation import no_control_characters
+
+REFERENCE_TABLE_7_3 = (
+    # material, 2-D simulation, 3-D simulation range, experiments (Das, table 7.3)
+    ("Daytona Beach sand", "27.0", "39.1 - 42.9", "37.4"),
+    ("Rounded particles", "17.2", "25.0 - 26.6", "24.4 - 27"),
+)
+
+
+def _shear_arguments(parser, *, grains, box_mm):
+    parser.add_argument("--sigma-kpa", type=float, nargs="+", default=[150.0, 200.0, 250.0],
+                        help="normal stresses (kPa); default 150 200 250")
+    parser.add_argument("--grains", type=int, default=grains, help=f"grains per test (default {grains})")
+    parser.add_argument("--seed", type=int, default=1, help="user seed; LIGGGHTS seeds derive from it")
+    parser.add_argument("--d50-mm", type=float, default=0.375, help="median grain size (mm), default 0.375")
+    parser.add_argument("--cu", type=float, default=1.5, help="uniformity coefficient D60/D10, default 1.5")
+    parser.add_argument("--sizes-mm", type=float, nargs="+", help="explicit size classes (mm), with --fractions")
+    parser.add_argument("--fractions", type=float, nargs="+", help="mass fractions of --sizes-mm")
+    parser.add_argument("--box-mm", type=float, nargs=2, default=[box_mm, box_mm], metavar=("L", "W"),
+                        help=f"box plan length and width (mm), default {box_mm} {box_mm}")
+    parser.add_argument("--friction", type=float, default=0.5, help="inter-particle friction, default 0.5")
+    parser.add_argument("--wall-friction", type=float, default=0.3, help="box wall friction, default 0.3")
+    parser.add_argument("--density", type=float, default=2500.0, help="grain density (kg/m3), default 2500")
+    parser.add_argument("--youngs-modulus", type=float, default=1e8, help="Young's modulus (Pa), default 1e8")
+    parser.add_argument("--contact-model", choices=["hertz", "hooke/stiffness"], default="hertz")
+    parser.add_argument("--stiffness", type=float, default=1e4, help="kn = kt for hooke/stiffness (N/m)")
+    parser.add_argument("--shear-mm", type=float, help="shear displacement (mm), default 0.1 x box length")
+    parser.add_argument("--timestep-fraction", type=float, default=0.2,
+                        help="time step as a fraction of the smallest sub-sphere's Rayleigh time, default 0.2")
+    parser.add_argument("--inertial-number", type=float, default=1e-3, help="target inertial number, default 1e-3")
+    parser.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: cores)")
+    parser.add_argument("--timeout", type=float, help="seconds allowed per LIGGGHTS run")
+
+
+def _settings(args):
+    from .shear.gradation import Gradation
+    from .shear.setup import ShearSettings
+
+    if args.sizes_mm or args.fractions:
+        if not (args.sizes_mm and args.fractions) or len(args.sizes_mm) != len(args.fractions):
+            raise OdecError("--sizes-mm and --fractions go together, one fraction per size")
+        gradation = Gradation.from_sizes(args.sizes_mm, args.fractions)
+    else:
+        gradation = Gradation.from_d50_cu(args.d50_mm, args.cu)
+    return ShearSettings(
+        grains=args.grains, seed=args.seed, gradation=gradation, box_length_mm=args.box_mm[0],
+        box_width_mm=args.box_mm[1], friction=args.friction, wall_friction=args.wall_friction,
+        density=args.density, youngs_modulus_pa=args.youngs_modulus, contact_model=args.contact_model,
+        stiffness_n_per_m=args.stiffness, shear_displacement_mm=args.shear_mm,
+        timestep_fraction=args.timestep_fraction, inertial_number=args.inertial_number,
+        sigma_kpa=args.sigma_kpa[0],
+    )
+
+
+def _progress(label):
+    from .liggghts.profile import print_progress
+
+    return print_progress(label) if sys.stderr.isatty() else None
+
+
+def cmd_shear(args):
+    from .shear.run import load_shape, run_shear_series
+
+    settings = _settings(args)
+    shape, source = load_shape(args.particles)
+    print(f"odec shear: {shape.name}, {settings.grains} grains, sigma {args.sigma_kpa} kPa -> {args.output}")
+    series = run_shear_series(settings, args.sigma_kpa, shape, args.output, workers=args.workers,
+                              timeout=args.timeout, progress_factory=_progress, source_clump_text=source)
+    _print_series(shape.name, series)
+    return 0
+
+
+def _print_series(name, series):
+    env = series.envelope
+    print(series.table.drop(columns=["run_dir"]).round(3).to_string(index=False))
+    print(f"{name}: phi_peak = {env.phi_peak_deg:.1f} deg (R2 {env.r2_peak:.3f}), "
+          f"phi_residual = {env.phi_residual_deg:.1f} deg, c_peak = {env.c_peak_kpa:.1f} kPa, "
+          f"dilation angle = {env.dilation_angle_deg:.1f} deg")
+
+
+def cmd_demo(args):
+    """The README's main job: spheres against the Daytona Beach clump of table 7.8, beside table 7.3."""
+    from .shear.run import load_shape, run_shear_series
+
+    settings = _settings(args)
+    out = Path(args.output)
+    results = {}
+    for particles, label in (("spheres", "Rounded particles"), ("daytona-beach-3d-1", "Daytona Beach sand")):
+        shape, _ = load_shape(particles)
+        print(f"odec demo: {label} ({shape.name}, {len(shape.radii)} sphere(s) per grain), "
+              f"{settings.grains} grains in a {settings.box_length_mm} x {settings.box_width_mm} mm box, "
+              f"sigma {args.sigma_kpa} kPa", flush=True)
+        series = run_shear_series(settings, args.sigma_kpa, shape, out / shape.name, workers=args.workers,
+                                  timeout=args.timeout, progress_factory=_progress)
+        _print_series(shape.name, series)
+        results[label] = series.envelope
+    if settings.grains < 800:
+        print(f"note: {settings.grains} grains per test, fewer than the dissertation's 800, to finish in minutes "
+              f"on 2 cores; run with --grains 800 --box-mm 4 4 for the full size.")
+    print()
+    print(f"{'material':<20} {'odec 3D peak':>13} {'odec 3D resid.':>15} {'Das 2D':>7} {'Das 3D':>12} "
+          f"{'experiment':>11}")
+    for material, das2d, das3d, experiment in REFERENCE_TABLE_7_3:
+        env = results[material]
+        print(f"{material:<20} {env.phi_peak_deg:>12.1f}° {env.phi_residual_deg:>14.1f}° {das2d:>6}° "
+              f"{das3d:>11}° {experiment:>10}°")
+    summary = {k: v.as_dict() for k, v in results.items()}
+    (out / "comparison.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return 0
+
+
+def cmd_clumps(args):
+    from .clumps.builtin import BUILTIN_CLUMPS, builtin_clump
+    from .clumps.io import write_multisphere
+
+    if args.export:
+        clump = builtin_clump(args.export)
+        target = args.output or f"{clump.key}.multisphere"
+        write_multisphere(target, clump.centres, clump.radii, comment=f"{clump.material}, {clump.source}")
+        print(f"wrote {target}")
+        return 0
+    for key, clump in BUILTIN_CLUMPS.items():
+        print(f"{key:<22} {clump.dimension}D {len(clump.spheres):>3} spheres, {clump.coverage:.0%} coverage, "
+              f"{clump.source}")
+    return 0
+
+
+def cmd_liggghts(args):
+    from .liggghts.profile import LiggghtsProfile
+
+    profile = LiggghtsProfile()
+    print(profile.binary)
+    print(profile.version())
+    return 0
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="odec", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"odec {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("shear", help="3D direct shear tests in LIGGGHTS and the friction envelope")
+    p.add_argument("--particles", required=True,
+                   help="'spheres', a built-in clump (see 'odec clumps') or a multisphere file 'x y z r'")
+    p.add_argument("-o", "--output", required=True, help="output folder")
+    _shear_arguments(p, grains=800, box_mm=4.0)
+    p.set_defaults(func=cmd_shear)
+
+    p = sub.add_parser("demo", help="the main job: spheres vs the Daytona Beach clump (table 7.8) beside table 7.3")
+    p.add_argument("-o", "--output", default="odec-main-job", help="output folder (default odec-main-job)")
+    _shear_arguments(p, grains=300, box_mm=3.0)
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("clumps", help="list the built-in clumps of the dissertation, or export one")
+    p.add_argument("--export", metavar="KEY", help="write this clump as a multisphere file")
+    p.add_argument("-o", "--output", help="file to write with --export")
+    p.set_defaults(func=cmd_clumps)
+
+    p = sub.add_parser("liggghts", help="show the LIGGGHTS binary odec will use and its version")
+    p.set_defaults(func=cmd_liggghts)
+    return parser
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    try:
+        for k, value in enumerate(argv):
+            no_control_characters(f"argument {k + 1}", value)
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
+        return args.func(args)
+    except OdecError as error:
+        print(f"odec: error: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("odec: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,79 @@
+import numpy as np
+import pytest
+
+from odec.clumps import builtin_clump, read_multisphere, union_mass_properties, write_multisphere
+from odec.clumps.io import parse_multisphere
+from odec.clumps.mass import density_scaling_properties
+from odec.errors import InputError
+
+
+def test_builtin_tables_as_printed():
+    daytona = builtin_clump("daytona-beach-3d-1")
+    michigan = builtin_clump("michigan-dune-3d-1")
+    assert len(daytona.spheres) == 39 and len(michigan.spheres) == 32  # table 7.8 and 7.7 captions
+    assert daytona.spheres[0] == (0.371605, 0.222963, 0.371605, 0.532057)
+    assert daytona.spheres[-1] == (0.260124, 0.074321, 0.445926, 0.48877)
+    assert michigan.spheres[1] == (-0.222243, 0.133346, 0.0, 0.556939)
+    assert michigan.spheres[-1] == (0.266691, -0.044449, -1.200112, 0.208482)
+    assert "7.8" in daytona.source and "7.7" in michigan.source
+
+
+def test_unknown_builtin_names_known_ones():
+    with pytest.raises(InputError, match="daytona-beach-3d-1"):
+        builtin_clump("nope")
+
+
+def test_multisphere_round_trip(tmp_path):
+    c = builtin_clump("daytona-beach-3d-1")
+    path = tmp_path / "d.multisphere"
+    write_multisphere(path, c.centres, c.radii, comment="two\nlines")
+    centres, radii = read_multisphere(path)
+    np.testing.assert_array_equal(centres, c.centres)
+    np.testing.assert_array_equal(radii, c.radii)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("", "no sphere"),
+    ("# only a comment\n", "no sphere"),
+    ("0 0 0 nan\n", "NaN"),
+    ("0 0 0 -1\n", "radius must be > 0"),
+    ("0 0 0 0\n", "radius must be > 0"),
+    ("0 0 1\n", "expected 4 numbers"),
+    ("0 0 zero 1\n", "not a number"),
+])
+def test_bad_clump_text_refused(text, message):
+    with pytest.raises(InputError, match=message):
+        parse_multisphere(text, source="test clump")
+
+
+def test_unreadable_clump_file_names_it(tmp_path):
+    with pytest.raises(InputError, match="missing.multisphere"):
+        read_multisphere(tmp_path / "missing.multisphere")
+
+
+def test_mass_properties_of_one_sphere():
+    props = union_mass_properties(np.array([[1.0, 2.0, 3.0]]), np.array([2.0]))
+    assert props.volume == pytest.approx(4 / 3 * np.pi * 8, rel=1e-3)
+    np.testing.assert_allclose(props.centre, [1, 2, 3], atol=1e-3)
+    np.testing.assert_allclose(props.inertia, np.eye(3) * 0.4 * props.volume * 4, rtol=2e-3, atol=1e-2)
+
+
+def test_mass_properties_of_overlapping_pair_match_lens_formula():
+    r, d = 1.0, 1.0
+    lens = np.pi * (4 * r + d) * (2 * r - d) ** 2 / 12  # volume of the intersection of two equal spheres
+    exact = 2 * 4 / 3 * np.pi * r ** 3 - lens
+    props = union_mass_properties(np.array([[0, 0, 0], [d, 0, 0]], float), np.array([r, r]))
+    assert props.volume == pytest.approx(exact, rel=1e-3)
+    np.testing.assert_allclose(props.centre, [0.5, 0, 0], atol=1e-3)
+    naive_volume, _, naive_inertia = density_scaling_properties(np.array([[0, 0, 0], [d, 0, 0]], float),
+                                                                np.array([r, r]))
+    assert naive_volume > props.volume * 1.1  # the naive sum counts the overlap twice
+    assert np.all(np.linalg.eigvalsh(naive_inertia) > np.linalg.eigvalsh(props.inertia))
+
+
+def test_mass_properties_symmetric_positive_definite_for_table_clump():
+    c = builtin_clump("daytona-beach-3d-1")
+    props = union_mass_properties(c.centres, c.radii)
+    np.testing.assert_allclose(props.inertia, props.inertia.T)
+    assert np.all(props.principal_moments > 0)
+    assert props.volume < np.sum(4 / 3 * np.pi * c.radii ** 3)

@@ -1,0 +1,93 @@
+import math
+
+import numpy as np
+import pytest
+
+from odec.clumps import builtin_clump
+from odec.errors import InputError
+from odec.shear.gradation import Gradation
+from odec.shear.setup import GrainShape, ShearSettings, derive, make_input_set, rayleigh_time
+
+
+@pytest.fixture(scope="module")
+def daytona():
+    c = builtin_clump("daytona-beach-3d-1")
+    return GrainShape.from_spheres("daytona", c.centres, c.radii)
+
+
+def test_clump_shape_is_normalised(daytona):
+    from odec.clumps import union_mass_properties
+
+    props = union_mass_properties(daytona.centres, daytona.radii)
+    assert props.equivalent_diameter == pytest.approx(1.0, rel=1e-3)
+    np.testing.assert_allclose(props.centre, 0, atol=2e-3)
+
+
+def test_timestep_is_fraction_of_rayleigh_time_of_smallest_subsphere(daytona):
+    s = ShearSettings()
+    d = derive(s, daytona)
+    r_min = daytona.smallest_radius * min(s.gradation.sizes_mm) * 1e-3
+    assert d.smallest_subsphere_m == pytest.approx(r_min)
+    assert d.timestep_s == pytest.approx(0.2 * rayleigh_time(r_min, 2500, 1e8, 0.3))
+    assert d.timestep_s < derive(s, GrainShape.sphere()).timestep_s
+
+
+def test_shear_velocity_gives_target_inertial_number():
+    s = ShearSettings(sigma_kpa=150)
+    d = derive(s, GrainShape.sphere())
+    inertial = d.shear_velocity_m_s / d.estimated_height_m * 0.375e-3 * math.sqrt(2500 / 150e3)
+    assert inertial == pytest.approx(1e-3, rel=1e-3)
+
+
+def test_gradation_from_d50_cu():
+    g = Gradation.from_d50_cu(0.375, 1.5)
+    assert sum(g.mass_fractions) == pytest.approx(1)
+    assert g.d50_mm == pytest.approx(0.375, rel=1e-6)
+    assert Gradation.from_d50_cu(0.3, 1.0).sizes_mm == (0.3,)
+
+
+def test_input_set_files(daytona):
+    inputs = make_input_set(ShearSettings(grains=100, box_length_mm=2.5, box_width_mm=2.5), daytona)
+    names = set(inputs.files)
+    assert {"in.shear", "params.in", "contact.in", "particles.in", "lower_box.stl", "upper_box.stl",
+            "platen.stl", "clump.multisphere", "parameters.json"} <= names
+    script = inputs.files["in.shear"]
+    assert script.rstrip().splitlines()[-1].startswith('print           "ODEC_RUN_COMPLETE')
+    assert "particletemplate/multisphere" in inputs.files["particles.in"]
+    assert "inertia_tensor" in inputs.files["particles.in"]
+    seeds = [int(line.split()[4]) for line in inputs.files["particles.in"].splitlines()
+             if line.startswith("fix") and "particle" in line.split()[3]]
+    seeds.append(inputs.parameters["seeds"]["insertion"])
+    assert len(seeds) == 7 and len(set(seeds)) == 7  # 5 size classes, the distribution, the insertion
+
+
+def test_same_settings_same_files():
+    a = make_input_set(ShearSettings(seed=3), GrainShape.sphere()).files
+    b = make_input_set(ShearSettings(seed=3), GrainShape.sphere()).files
+    c = make_input_set(ShearSettings(seed=4), GrainShape.sphere()).files
+    assert a == b
+    assert a["particles.in"] != c["particles.in"]
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"sigma_kpa": 0}, "sigma_kpa"),
+    ({"sigma_kpa": -100}, "sigma_kpa"),
+    ({"sigma_kpa": float("nan")}, "sigma_kpa"),
+    ({"grains": 0}, "grains"),
+    ({"friction": float("inf")}, "friction"),
+    ({"box_length_mm": 1.0}, "five median grains"),
+    ({"youngs_modulus_pa": 7e10}, "youngs_modulus_pa"),
+    ({"contact_model": "hertz\nrun 1"}, "contact_model"),
+    ({"seed": -2}, "seed"),
+    ({"density": "2500 $x"}, "density"),
+])
+def test_bad_settings_refused(kwargs, message):
+    with pytest.raises(InputError, match=message):
+        ShearSettings(**kwargs)
+
+
+def test_gradation_refuses_bad_fractions():
+    with pytest.raises(InputError):
+        Gradation.from_sizes([0.3, 0.4], [0.5, float("nan")])
+    with pytest.raises(InputError, match="cu"):
+        Gradation.from_d50_cu(0.3, 0.5)
