@@ -172,7 +172,11 @@ def derive(settings, shape):
     # Heights: the lower half is half of a dense (phi = 0.64) sample, so the shear plane stays inside the sample.
     estimated_height = solid / (0.60 * area)
     lower_height = 0.5 * solid / (0.64 * area)
-    fill_height = settings.grains * mean_bounding / (FILL_BOUNDING_FRACTION[shape.is_sphere] * area)
+    # all_in: a grain's bounding sphere must fit inside the region, so the usable plan loses one bounding diameter
+    reach = 2.0 * shape.bounding_radius * sizes.max()
+    usable = max(settings.box_length_mm * 1e-3 - reach, 0.2 * settings.box_length_mm * 1e-3) * max(
+        settings.box_width_mm * 1e-3 - reach, 0.2 * settings.box_width_mm * 1e-3)
+    fill_height = settings.grains * mean_bounding / (FILL_BOUNDING_FRACTION[shape.is_sphere] * usable) + reach
     r_min = shape.smallest_radius * sizes.min()
     if settings.contact_model == "hertz":
         dt = settings.timestep_fraction * rayleigh_time(r_min, settings.density, settings.youngs_modulus_pa,

@@ -1,0 +1,66 @@
+"""Parsers on small real outputs of a LIGGGHTS 3.8 shear run (20 Daytona Beach clumps), committed gzipped."""
+
+import gzip
+
+import pytest
+
+from odec.errors import ParseError
+from odec.liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_print, parse_log_thermo
+
+
+def test_log_thermo_blocks(data_dir):
+    blocks = parse_log_thermo(data_dir / "clump_run" / "log.liggghts.gz")
+    assert len(blocks) > 3
+    assert all(b.attrs["complete"] for b in blocks)
+    assert list(blocks[0].columns[:2]) == ["Step", "Atoms"]
+    assert blocks[-1]["Step"].is_monotonic_increasing
+
+
+def test_log_cut_mid_run_is_flagged_incomplete(data_dir):
+    text = gzip.decompress((data_dir / "clump_run" / "log.liggghts.gz").read_bytes()).decode()
+    cut = text[: text.rindex("Loop time")]
+    blocks = parse_log_thermo(cut)
+    assert blocks[-1].attrs["complete"] is False
+
+
+def test_fix_print_history(data_dir):
+    h = parse_fix_print(data_dir / "clump_run" / "shear.txt.gz")
+    assert list(h.columns)[:3] == ["step", "disp_m", "zplaten_m"]
+    assert len(h) > 10 and h["step"].is_monotonic_increasing
+
+
+def test_fix_print_missing_column_raises(data_dir):
+    text = gzip.decompress((data_dir / "clump_run" / "shear.txt.gz").read_bytes()).decode()
+    lines = text.splitlines()
+    lines[5] = " ".join(lines[5].split()[:-1])
+    with pytest.raises(ParseError, match="line 6"):
+        parse_fix_print("\n".join(lines) + "\n")
+
+
+def test_dump_custom_with_multisphere_mol(data_dir):
+    frames = parse_dump_custom(data_dir / "clump_run" / "final.dump.gz")
+    atoms = frames[-1].data
+    assert list(atoms.columns) == ["id", "mol", "type", "x", "y", "z", "radius"]
+    assert atoms["mol"].nunique() == 20
+    assert (atoms.groupby("mol").size() == 39).all()  # the Daytona Beach clump of table 7.8 has 39 spheres
+    assert frames[-1].box.shape == (3, 2)
+
+
+def test_dump_frame_cut_mid_row_raises(data_dir):
+    text = gzip.decompress((data_dir / "clump_run" / "final.dump.gz").read_bytes()).decode()
+    with pytest.raises(ParseError, match="announces|values for"):
+        parse_dump_custom(text[: len(text) // 2])
+
+
+def test_dump_local_pairs(data_dir):
+    frames = parse_dump_local(data_dir / "clump_run" / "final_pairs.dump.gz")
+    pairs = frames[-1].data
+    assert pairs.shape[1] == 2 and len(pairs) > 0
+
+
+@pytest.mark.parametrize("parser", [parse_dump_custom, parse_dump_local, parse_fix_print])
+def test_binary_garbage_raises(tmp_path, parser):
+    path = tmp_path / "garbage.dump"
+    path.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(ParseError):
+        parser(path)

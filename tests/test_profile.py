@@ -1,0 +1,116 @@
+"""The LIGGGHTS profile: finding the binary and judging runs. Real runs of the real binary, tiny ones."""
+
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from odec.errors import LiggghtsNotFoundError, LiggghtsRunError
+from odec.liggghts.profile import SENTINEL, LiggghtsProfile, judge_run
+
+ONE_GRAIN = """
+atom_style      sphere
+atom_modify     map array
+boundary        f f f
+newton          off
+communicate     single vel yes
+units           si
+region          domain block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box
+create_box      1 domain
+neighbor        0.001 bin
+fix             m1 all property/global youngsModulus peratomtype 1e7
+fix             m2 all property/global poissonsRatio peratomtype 0.3
+fix             m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix             m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style      gran model hertz tangential history
+pair_coeff      * *
+timestep        1e-6
+create_atoms    1 single 0 0 0 units box
+set             atom 1 diameter 0.001 density 2500
+fix             integrate all nve/sphere
+thermo          100
+"""
+
+
+def _script(tmp_path, body):
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "in.test").write_text(ONE_GRAIN + body)
+    return run_dir
+
+
+def test_missing_binary_says_how_to_install(monkeypatch):
+    monkeypatch.setenv("ODEC_LIGGGHTS", "/nonexistent/liggghts")
+    with pytest.raises(LiggghtsNotFoundError, match="apt-get install -y liggghts"):
+        LiggghtsProfile()
+
+
+pytestmark = pytest.mark.liggghts
+
+
+def test_version_line():
+    assert LiggghtsProfile().version().startswith("LIGGGHTS (Version LIGGGHTS-PUBLIC")
+
+
+def test_successful_run_records_status_and_version(tmp_path):
+    run_dir = _script(tmp_path, f'run 500\nprint "{SENTINEL} lost=0 answer=42"\n')
+    seen = []
+    outcome = LiggghtsProfile().run(run_dir, "in.test", total_steps=500, progress=lambda s, t: seen.append(s))
+    assert outcome.sentinel_fields["answer"] == "42"
+    assert outcome.steps == 500 and seen[-1] == 500
+    import json
+
+    record = json.loads((run_dir / "run.json").read_text())
+    assert record["status"] == "complete" and record["liggghts_version"].startswith("LIGGGHTS")
+    assert (run_dir / "log.liggghts").exists() and (run_dir / "screen.txt").exists()
+
+
+def test_error_line_is_quoted(tmp_path):
+    run_dir = _script(tmp_path, f'run 10\nfrobnicate everything\nprint "{SENTINEL} lost=0"\n')
+    with pytest.raises(LiggghtsRunError, match="ERROR: Unknown command") as info:
+        LiggghtsProfile().run(run_dir, "in.test")
+    assert str(run_dir) in str(info.value)
+    import json
+
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "failed"
+
+
+def test_lost_atoms_error_is_reported(tmp_path):
+    run_dir = _script(tmp_path, f'thermo_modify lost error\nvelocity all set 0 0 100\nrun 1000\nprint "{SENTINEL} lost=0"\n')
+    with pytest.raises(LiggghtsRunError, match="Lost atoms"):
+        LiggghtsProfile().run(run_dir, "in.test")
+
+
+def test_missing_sentinel_means_not_finished(tmp_path):
+    run_dir = _script(tmp_path, "run 10\n")
+    with pytest.raises(LiggghtsRunError, match="sentinel"):
+        LiggghtsProfile().run(run_dir, "in.test")
+
+
+def test_lost_count_in_sentinel_fails_the_run(tmp_path):
+    run_dir = _script(tmp_path, f'run 10\nprint "{SENTINEL} lost=3"\n')
+    with pytest.raises(LiggghtsRunError, match="3 particles lost"):
+        LiggghtsProfile().run(run_dir, "in.test")
+
+
+def test_timeout_stops_the_run(tmp_path):
+    run_dir = _script(tmp_path, f'run 500000000\nprint "{SENTINEL} lost=0"\n')
+    started = time.monotonic()
+    with pytest.raises(LiggghtsRunError, match="timed out"):
+        LiggghtsProfile().run(run_dir, "in.test", timeout=2)
+    assert time.monotonic() - started < 30
+
+
+def test_sigint_interrupted_run_is_not_a_success(tmp_path):
+    run_dir = _script(tmp_path, f'run 500000000\nprint "{SENTINEL} lost=0"\n')
+    profile = LiggghtsProfile()
+    with open(run_dir / "screen.txt", "w") as screen:
+        proc = subprocess.Popen(["stdbuf", "-oL", profile.binary, "-in", "in.test", "-log", "log.liggghts"],
+                                cwd=run_dir, stdout=screen, stderr=subprocess.STDOUT)
+        time.sleep(2)
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+    with pytest.raises(LiggghtsRunError, match="interrupted"):
+        judge_run(run_dir, returncode=proc.returncode)

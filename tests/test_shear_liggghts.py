@@ -1,0 +1,104 @@
+"""Real, tiny direct shear tests in LIGGGHTS: spheres and the Daytona Beach clump of table 7.8."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from odec.errors import LiggghtsRunError
+from odec.liggghts.parsers import parse_dump_custom
+from odec.shear.gradation import Gradation
+from odec.shear.run import load_shape, read_shear_test, run_shear_series, run_shear_test
+from odec.shear.setup import ShearSettings
+
+pytestmark = pytest.mark.liggghts
+
+TINY = dict(grains=60, box_length_mm=2.0, box_width_mm=2.0, shear_displacement_mm=0.06,
+            gradation=Gradation.from_d50_cu(0.375, 1.2, classes=3), history_rows=60)
+
+
+@pytest.fixture(scope="module")
+def sphere_series(tmp_path_factory):
+    out = tmp_path_factory.mktemp("spheres")
+    shape, _ = load_shape("spheres")
+    return run_shear_series(ShearSettings(seed=5, **TINY), [100.0, 200.0], shape, out), out
+
+
+def test_series_writes_results_envelope_and_plots(sphere_series):
+    series, out = sphere_series
+    table = pd.read_csv(out / "results.csv")
+    assert list(table["sigma_kpa"]) == [100.0, 200.0]
+    assert {"tau_peak_kpa", "tau_residual_kpa", "void_ratio_consolidated", "coordination_final", "run_dir"} <= set(
+        table.columns)
+    envelope = json.loads((out / "envelope.json").read_text())
+    for key in ("phi_peak_deg", "phi_residual_deg", "c_peak_kpa", "r2_peak", "dilation_angle_deg"):
+        assert key in envelope
+    assert 0 < envelope["phi_peak_deg"] < 60
+    for name in ("shear_stress.png", "dilation.png", "envelope.png"):
+        assert (out / name).stat().st_size > 1000
+
+
+def test_run_directory_is_self_describing(sphere_series):
+    series, _ = sphere_series
+    run_dir = series.tests[0].run_dir
+    for name in ("in.shear", "params.in", "contact.in", "particles.in", "lower_box.stl", "upper_box.stl",
+                 "platen.stl", "log.liggghts", "screen.txt", "run.json", "shear.txt"):
+        assert (run_dir / name).exists(), name
+    record = json.loads((run_dir / "run.json").read_text())
+    assert record["status"] == "complete"
+    assert record["liggghts_version"].startswith("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8")
+    assert record["parameters"]["seeds"]["user_seed"] == 5
+    assert record["parameters"]["derived"]["timestep_s"] > 0
+    assert record["parameters"]["derived"]["shear_velocity_m_s"] > 0
+
+
+def test_servo_holds_normal_stress(sphere_series):
+    series, _ = sphere_series
+    for test in series.tests:
+        assert test.summary.sigma_mean_kpa == pytest.approx(test.sigma_kpa, rel=0.05)
+        assert test.final.grains == 60
+        assert test.consolidated.void_ratio > 0.3
+
+
+def test_same_seed_same_numbers_other_seed_other_assembly(sphere_series, tmp_path):
+    series, _ = sphere_series
+    shape, _ = load_shape("spheres")
+    again = run_shear_test(ShearSettings(seed=5, sigma_kpa=100.0, **TINY), shape, tmp_path / "again")
+    assert again.row()["tau_peak_kpa"] == series.tests[0].row()["tau_peak_kpa"]
+    pd.testing.assert_frame_equal(again.history, series.tests[0].history)
+    other = run_shear_test(ShearSettings(seed=6, sigma_kpa=100.0, **TINY), shape, tmp_path / "other")
+    a = parse_dump_custom(again.run_dir / "consolidated.dump")[-1].data
+    b = parse_dump_custom(other.run_dir / "consolidated.dump")[-1].data
+    assert not np.allclose(a[["x", "y", "z"]].to_numpy(), b[["x", "y", "z"]].to_numpy())
+
+
+def test_failed_run_is_never_read_as_a_result(sphere_series, tmp_path):
+    series, _ = sphere_series
+    run_dir = series.tests[0].run_dir
+    record = json.loads((run_dir / "run.json").read_text())
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    for f in run_dir.iterdir():
+        (broken / f.name).write_bytes(f.read_bytes())
+    screen = (broken / "screen.txt").read_text()
+    (broken / "screen.txt").write_text(screen.replace("ODEC_RUN_COMPLETE", "something else"))
+    shape, _ = load_shape("spheres")
+    with pytest.raises(LiggghtsRunError, match="sentinel"):
+        read_shear_test(broken, shape)
+    record["status"] = "failed"
+    (broken / "run.json").write_text(json.dumps(record))
+    with pytest.raises(LiggghtsRunError, match="status"):
+        read_shear_test(broken, shape)
+
+
+def test_daytona_clumps_run_as_multisphere_bodies(tmp_path):
+    shape, _ = load_shape("daytona-beach-3d-1")
+    settings = ShearSettings(sigma_kpa=150.0, seed=2, **{**TINY, "grains": 20, "shear_displacement_mm": 0.02})
+    result = run_shear_test(settings, shape, tmp_path / "daytona")
+    atoms = parse_dump_custom(result.run_dir / "final.dump")[-1].data
+    assert atoms["mol"].nunique() == 20 and len(atoms) == 20 * 39
+    assert result.final.grains == 20
+    log = (result.run_dir / "log.liggghts").read_text()
+    assert "particletemplate/multisphere" in (result.run_dir / "particles.in").read_text()
+    assert "inertia" in log.lower()
