@@ -2,12 +2,18 @@
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
 from . import __version__
 from .errors import OdecError
 from .validation import no_control_characters
+
+# The main job is sized to finish in about 10 minutes on 2 cores (the Daytona clumps dominate: 39 spheres each).
+DEMO_GRAINS = 200
+DEMO_BOX_MM = 2.6
+DEMO_SHEAR_MM = 0.26  # 10 % of the box length
 
 REFERENCE_TABLE_7_3 = (
     # material, 2-D simulation, 3-D simulation range, experiments (Das, table 7.3)
@@ -16,7 +22,7 @@ REFERENCE_TABLE_7_3 = (
 )
 
 
-def _shear_arguments(parser, *, grains, box_mm):
+def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
     parser.add_argument("--sigma-kpa", type=float, nargs="+", default=[150.0, 200.0, 250.0],
                         help="normal stresses (kPa); default 150 200 250")
     parser.add_argument("--grains", type=int, default=grains, help=f"grains per test (default {grains})")
@@ -28,12 +34,18 @@ def _shear_arguments(parser, *, grains, box_mm):
     parser.add_argument("--box-mm", type=float, nargs=2, default=[box_mm, box_mm], metavar=("L", "W"),
                         help=f"box plan length and width (mm), default {box_mm} {box_mm}")
     parser.add_argument("--friction", type=float, default=0.5, help="inter-particle friction, default 0.5")
-    parser.add_argument("--wall-friction", type=float, default=0.3, help="box wall friction, default 0.3")
+    parser.add_argument("--wall-friction", type=float, default=0.0,
+                        help="box wall and flange friction, default 0 (the platen is always frictionless)")
+    parser.add_argument("--preparation-friction", type=float, default=0.25,
+                        help="inter-particle friction while the sample is packed (0 densest, = --friction "
+                             "loosest); default 0.25")
     parser.add_argument("--density", type=float, default=2500.0, help="grain density (kg/m3), default 2500")
     parser.add_argument("--youngs-modulus", type=float, default=1e8, help="Young's modulus (Pa), default 1e8")
     parser.add_argument("--contact-model", choices=["hertz", "hooke/stiffness"], default="hertz")
     parser.add_argument("--stiffness", type=float, default=1e4, help="kn = kt for hooke/stiffness (N/m)")
-    parser.add_argument("--shear-mm", type=float, help="shear displacement (mm), default 0.1 x box length")
+    parser.add_argument("--shear-mm", type=float, default=shear_mm,
+                        help="shear displacement (mm); default " + ("0.15 x box length" if shear_mm is None
+                                                                     else f"{shear_mm}"))
     parser.add_argument("--timestep-fraction", type=float, default=0.2,
                         help="time step as a fraction of the smallest sub-sphere's Rayleigh time, default 0.2")
     parser.add_argument("--inertial-number", type=float, default=1e-3, help="target inertial number, default 1e-3")
@@ -54,17 +66,17 @@ def _settings(args):
     return ShearSettings(
         grains=args.grains, seed=args.seed, gradation=gradation, box_length_mm=args.box_mm[0],
         box_width_mm=args.box_mm[1], friction=args.friction, wall_friction=args.wall_friction,
-        density=args.density, youngs_modulus_pa=args.youngs_modulus, contact_model=args.contact_model,
+        preparation_friction=args.preparation_friction, density=args.density, youngs_modulus_pa=args.youngs_modulus, contact_model=args.contact_model,
         stiffness_n_per_m=args.stiffness, shear_displacement_mm=args.shear_mm,
         timestep_fraction=args.timestep_fraction, inertial_number=args.inertial_number,
         sigma_kpa=args.sigma_kpa[0],
     )
 
 
-def _progress(label):
-    from .liggghts.profile import print_progress
+def _progress(runs):
+    from .liggghts.profile import ProgressBoard
 
-    return print_progress(label) if sys.stderr.isatty() else None
+    return ProgressBoard(runs)
 
 
 def cmd_shear(args):
@@ -74,7 +86,8 @@ def cmd_shear(args):
     shape, source = load_shape(args.particles)
     print(f"odec shear: {shape.name}, {settings.grains} grains, sigma {args.sigma_kpa} kPa -> {args.output}")
     series = run_shear_series(settings, args.sigma_kpa, shape, args.output, workers=args.workers,
-                              timeout=args.timeout, progress_factory=_progress, source_clump_text=source)
+                              timeout=args.timeout, progress=_progress(len(args.sigma_kpa)),
+                              source_clump_text=source)
     _print_series(shape.name, series)
     return 0
 
@@ -89,32 +102,41 @@ def _print_series(name, series):
 
 def cmd_demo(args):
     """The README's main job: spheres against the Daytona Beach clump of table 7.8, beside table 7.3."""
-    from .shear.run import load_shape, run_shear_series
+    from .shear.run import finish_series, load_shape, run_shear_jobs, series_jobs
 
     settings = _settings(args)
     out = Path(args.output)
-    results = {}
-    for particles, label in (("spheres", "Rounded particles"), ("daytona-beach-3d-1", "Daytona Beach sand")):
+    materials = (("daytona-beach-3d-1", "Daytona Beach sand"), ("spheres", "Rounded particles"))
+    jobs = {}
+    for particles, label in materials:
         shape, _ = load_shape(particles)
-        print(f"odec demo: {label} ({shape.name}, {len(shape.radii)} sphere(s) per grain), "
-              f"{settings.grains} grains in a {settings.box_length_mm} x {settings.box_width_mm} mm box, "
-              f"sigma {args.sigma_kpa} kPa", flush=True)
-        series = run_shear_series(settings, args.sigma_kpa, shape, out / shape.name, workers=args.workers,
-                                  timeout=args.timeout, progress_factory=_progress)
-        _print_series(shape.name, series)
-        results[label] = series.envelope
-    if settings.grains < 800:
-        print(f"note: {settings.grains} grains per test, fewer than the dissertation's 800, to finish in minutes "
-              f"on 2 cores; run with --grains 800 --box-mm 4 4 for the full size.")
+        jobs[label] = series_jobs(settings, args.sigma_kpa, shape, out / shape.name)
+        print(f"odec demo: {label}: {shape.name}, {len(shape.radii)} sphere(s) per grain", flush=True)
+    print(f"odec demo: {settings.grains} grains per test in a {settings.box_length_mm} x {settings.box_width_mm} mm "
+          f"box, sigma {args.sigma_kpa} kPa, {len(args.sigma_kpa) * len(materials)} LIGGGHTS runs "
+          f"(clumps first, {args.workers or os.cpu_count()} at once)", flush=True)
+    ordered = [job for label, _ in ((m[1], None) for m in materials) for job in jobs[label]]
+    results = run_shear_jobs(ordered, workers=args.workers, timeout=args.timeout, progress=_progress(len(ordered)))
+    envelopes = {}
+    for label, label_jobs in jobs.items():
+        mine = [r for r in results if any(r.run_dir == Path(j.run_dir) for j in label_jobs)]
+        series = finish_series(mine, out / label_jobs[0].shape.name)
+        _print_series(label, series)
+        envelopes[label] = series.envelope
+    if settings.grains < 800 or settings.shear_mm < 0.15 * settings.box_length_mm:
+        print(f"note: {settings.grains} grains per test (the dissertation used 800) sheared {settings.shear_mm:g} mm, "
+              f"so that the job finishes in minutes on 2 cores; 'odec demo --grains 800 --box-mm 4 4 --shear-mm 0.6' "
+              f"runs the full size.")
     print()
     print(f"{'material':<20} {'odec 3D peak':>13} {'odec 3D resid.':>15} {'Das 2D':>7} {'Das 3D':>12} "
           f"{'experiment':>11}")
     for material, das2d, das3d, experiment in REFERENCE_TABLE_7_3:
-        env = results[material]
+        env = envelopes[material]
         print(f"{material:<20} {env.phi_peak_deg:>12.1f}° {env.phi_residual_deg:>14.1f}° {das2d:>6}° "
               f"{das3d:>11}° {experiment:>10}°")
-    summary = {k: v.as_dict() for k, v in results.items()}
+    summary = {k: v.as_dict() for k, v in envelopes.items()}
     (out / "comparison.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(f"\nresults, envelopes and plots under {out}/")
     return 0
 
 
@@ -157,7 +179,7 @@ def build_parser():
 
     p = sub.add_parser("demo", help="the main job: spheres vs the Daytona Beach clump (table 7.8) beside table 7.3")
     p.add_argument("-o", "--output", default="odec-main-job", help="output folder (default odec-main-job)")
-    _shear_arguments(p, grains=300, box_mm=3.0)
+    _shear_arguments(p, grains=DEMO_GRAINS, box_mm=DEMO_BOX_MM, shear_mm=DEMO_SHEAR_MM)
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("clumps", help="list the built-in clumps of the dissertation, or export one")

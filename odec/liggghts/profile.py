@@ -200,19 +200,50 @@ def _json_default(value):
     raise TypeError(f"cannot write {type(value).__name__} to JSON")
 
 
-def print_progress(label):
-    """A progress callback that rewrites one line on stderr: ``label: step N / total (p %)``."""
-    state = {"last": 0.0}
+class ProgressBoard:
+    """Progress of several concurrent runs on one status line (stderr).
 
-    def report(step, total):
+    On a terminal the line is rewritten at most once a second; otherwise (logs, CI) a plain line is printed at
+    most every ``interval`` seconds, so long jobs show signs of life without flooding the log.
+    """
+
+    def __init__(self, total_runs, *, stream=None, interval=30.0):
+        self.total_runs = total_runs
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
+        self.interval = 1.0 if self.tty else interval
+        self.state = {}
+        self.done = 0
+        self._last = 0.0
+        self._lock = threading.Lock()
+
+    def callback(self, label):
+        """A ``progress(step, total)`` callback for the run called ``label``."""
+        def report(step, total):
+            with self._lock:
+                self.state[label] = (step, total)
+                self._show()
+        return report
+
+    def finished(self, label):
+        with self._lock:
+            self.state.pop(label, None)
+            self.done += 1
+            self._show(force=True)
+
+    def _show(self, force=False):
         now = time.monotonic()
-        if now - state["last"] < 1.0:
+        if not force and now - self._last < self.interval:
             return
-        state["last"] = now
-        if total:
-            sys.stderr.write(f"\r{label}: step {step} / {total} ({100.0 * step / total:5.1f} %)   ")
+        self._last = now
+        running = ", ".join(
+            f"{label} {min(99.0, 100.0 * step / total):.0f}%" if total else f"{label} step {step}"
+            for label, (step, total) in sorted(self.state.items()))
+        line = f"runs done {self.done}/{self.total_runs}" + (f"; running: {running}" if running else "")
+        if self.tty:
+            self.stream.write("\r" + line[:200].ljust(120))
+            if self.done == self.total_runs:
+                self.stream.write("\n")
         else:
-            sys.stderr.write(f"\r{label}: step {step}   ")
-        sys.stderr.flush()
-
-    return report
+            self.stream.write(line + "\n")
+        self.stream.flush()

@@ -165,33 +165,64 @@ class SeriesResult:
         return pd.DataFrame([t.row() for t in self.tests])
 
 
-def run_shear_series(settings, sigmas_kpa, shape, out_dir, *, workers=None, profile=None, timeout=None,
-                     progress_factory=None, source_clump_text=None):
-    """Run one test per normal stress (in parallel), then write results.csv, envelope.json and the plots."""
-    if not sigmas_kpa:
-        raise InputError("at least one normal stress is needed")
-    tests_settings = [replace(settings, sigma_kpa=float(s)) for s in sigmas_kpa]  # validates each sigma
-    profile = profile or LiggghtsProfile()
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    workers = workers or min(len(tests_settings), os.cpu_count() or 1)
+@dataclass
+class ShearJob:
+    """One test to run: settings, grain shape and run directory."""
 
-    def one(s):
-        run_dir = out_dir / run_directory_name(shape, s.sigma_kpa, s.seed)
-        progress = progress_factory(run_dir.name) if progress_factory else None
-        return run_shear_test(s, shape, run_dir, profile=profile, timeout=timeout, progress=progress,
-                              source_clump_text=source_clump_text)
+    settings: object
+    shape: GrainShape
+    run_dir: Path
+    source_clump_text: str | None = None
+
+
+def run_shear_jobs(jobs, *, workers=None, profile=None, timeout=None, progress=None):
+    """Run tests in parallel (``workers`` LIGGGHTS processes, default: cores); return results in job order.
+
+    Jobs are started in the order given, so put the longest first. If any test fails, the others still finish and
+    the first failure is raised afterwards (its message names its run directory). ``progress`` is a
+    :class:`~odec.liggghts.profile.ProgressBoard` (or None).
+    """
+    profile = profile or LiggghtsProfile()
+    workers = workers or min(len(jobs), os.cpu_count() or 1)
+
+    def one(job):
+        label = Path(job.run_dir).name
+        callback = progress.callback(label) if progress else None
+        try:
+            return run_shear_test(job.settings, job.shape, job.run_dir, profile=profile, timeout=timeout,
+                                  progress=callback, source_clump_text=job.source_clump_text)
+        finally:
+            if progress:
+                progress.finished(label)
 
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(one, s) for s in tests_settings]
-        tests, errors = [], []
+        futures = [pool.submit(one, job) for job in jobs]
+        results, errors = [], []
         for f in futures:
             try:
-                tests.append(f.result())
+                results.append(f.result())
             except OdecError as error:
                 errors.append(error)
     if errors:
         raise errors[0]
+    return results
+
+
+def series_jobs(settings, sigmas_kpa, shape, out_dir, *, source_clump_text=None):
+    """One job per normal stress, run directories under ``out_dir``; validates every stress first."""
+    if not sigmas_kpa:
+        raise InputError("at least one normal stress is needed")
+    all_settings = [replace(settings, sigma_kpa=float(s)) for s in sigmas_kpa]
+    return [ShearJob(s, shape, Path(out_dir) / run_directory_name(shape, s.sigma_kpa, s.seed), source_clump_text)
+            for s in all_settings]
+
+
+def run_shear_series(settings, sigmas_kpa, shape, out_dir, *, workers=None, profile=None, timeout=None,
+                     progress=None, source_clump_text=None):
+    """Run one test per normal stress (in parallel), then write results.csv, envelope.json and the plots."""
+    jobs = series_jobs(settings, sigmas_kpa, shape, out_dir, source_clump_text=source_clump_text)
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    tests = run_shear_jobs(jobs, workers=workers, profile=profile, timeout=timeout, progress=progress)
     return finish_series(tests, out_dir)
 
 

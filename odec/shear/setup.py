@@ -23,10 +23,11 @@ from ..validation import number_in_range, positive_integer, positive_number
 from .gradation import Gradation
 
 CONTACT_MODELS = ("hertz", "hooke/stiffness")
-# Volume fraction of bounding spheres in the insertion region: random sequential insertion of spheres jams near
-# 0.38; clumps are checked sphere by sphere, so their bounding spheres may interpenetrate (0.6 measured to work for
-# the 39-sphere Daytona Beach clump). A region too small shows as fewer grains inserted, which fails the run.
-FILL_BOUNDING_FRACTION = {True: 0.3, False: 0.6}
+# Grain volume fraction in the insertion region. Random insertion of spheres (checked by their whole volume)
+# jams near 0.38; clumps are checked sphere by sphere, so their bounding spheres may interpenetrate. Measured with
+# 200 grains in a 2.6 mm box: the Daytona Beach clump inserted fully up to 0.45, the Michigan Dune clump up to 0.43
+# (0.54 left 10 of 200 out). A region too small shows as fewer grains inserted, which fails the run.
+FILL_VOLUME_FRACTION = {True: 0.3, False: 0.35}
 APPROACH_SPEED = 0.5  # m/s, platen approach onto the settled grains
 # Neighbour skin as a fraction of D50: the settling stage moves grains at metres per second, and a skin much
 # smaller than this rebuilds the lists every few steps (measured: 3x slower for the Daytona clump at 0.026).
@@ -87,7 +88,8 @@ class ShearSettings:
     box_length_mm: float = 4.0
     box_width_mm: float = 4.0
     friction: float = 0.5
-    wall_friction: float = 0.3
+    preparation_friction: float = 0.25  # inter-particle friction while packing: 0 densest, = friction loosest
+    wall_friction: float = 0.0  # box walls and flanges; the platen is always frictionless
     density: float = 2500.0
     youngs_modulus_pa: float = 1.0e8
     poisson_ratio: float = 0.3
@@ -96,7 +98,8 @@ class ShearSettings:
     stiffness_n_per_m: float = 1.0e4  # hooke/stiffness only: kn = kt (N/m)
     timestep_fraction: float = 0.2
     inertial_number: float = 1.0e-3
-    shear_displacement_mm: float | None = None  # default 0.1 * box length
+    shear_displacement_mm: float | None = None  # default 0.15 * box length
+    gap_fraction: float = 0.5  # gap between the box halves, as a fraction of D50 (capped below the smallest grain)
     history_rows: int = 400
 
     def __post_init__(self):
@@ -107,9 +110,11 @@ class ShearSettings:
         for name in ("box_length_mm", "box_width_mm", "density", "youngs_modulus_pa", "stiffness_n_per_m"):
             positive_number(name, getattr(self, name))
         number_in_range("friction", self.friction, 0.0, 10.0)
+        number_in_range("preparation_friction", self.preparation_friction, 0.0, 10.0)
         number_in_range("wall_friction", self.wall_friction, 0.0, 10.0)
         number_in_range("poisson_ratio", self.poisson_ratio, 0.0, 0.49)
         number_in_range("restitution", self.restitution, 0.05, 1.0)
+        number_in_range("gap_fraction", self.gap_fraction, 0.0, 0.9)
         number_in_range("timestep_fraction", self.timestep_fraction, 1e-3, 0.5)
         number_in_range("inertial_number", self.inertial_number, 1e-6, 0.1)
         positive_integer("history_rows", self.history_rows)
@@ -130,7 +135,7 @@ class ShearSettings:
 
     @property
     def shear_mm(self):
-        return self.shear_displacement_mm if self.shear_displacement_mm is not None else 0.1 * self.box_length_mm
+        return self.shear_displacement_mm if self.shear_displacement_mm is not None else 0.15 * self.box_length_mm
 
     def as_dict(self):
         data = asdict(self)
@@ -166,17 +171,16 @@ def derive(settings, shape):
     sizes = np.asarray(settings.gradation.sizes_mm) * 1e-3
     fractions = settings.gradation.number_fractions(shape.volume)
     mean_volume = float(np.sum(fractions * shape.volume * sizes ** 3))
-    mean_bounding = float(np.sum(fractions * (4.0 / 3.0) * math.pi * (shape.bounding_radius * sizes) ** 3))
     solid = settings.grains * mean_volume
     area = settings.box_length_mm * settings.box_width_mm * 1e-6
     # Heights: the lower half is half of a dense (phi = 0.64) sample, so the shear plane stays inside the sample.
     estimated_height = solid / (0.60 * area)
     lower_height = 0.5 * solid / (0.64 * area)
-    # all_in: a grain's bounding sphere must fit inside the region, so the usable plan loses one bounding diameter
-    reach = 2.0 * shape.bounding_radius * sizes.max()
+    # all_in: a grain's bounding sphere must fit inside the region, so the usable plan loses a bounding diameter
+    reach = 2.0 * shape.bounding_radius * settings.gradation.d50_mm * 1e-3
     usable = max(settings.box_length_mm * 1e-3 - reach, 0.2 * settings.box_length_mm * 1e-3) * max(
         settings.box_width_mm * 1e-3 - reach, 0.2 * settings.box_width_mm * 1e-3)
-    fill_height = settings.grains * mean_bounding / (FILL_BOUNDING_FRACTION[shape.is_sphere] * usable) + reach
+    fill_height = solid / (FILL_VOLUME_FRACTION[shape.is_sphere] * usable) + reach
     r_min = shape.smallest_radius * sizes.min()
     if settings.contact_model == "hertz":
         dt = settings.timestep_fraction * rayleigh_time(r_min, settings.density, settings.youngs_modulus_pa,
@@ -241,6 +245,8 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     d_max = max(settings.gradation.sizes_mm) * 1e-3
     shear = settings.shear_mm * 1e-3
     flange_w = shear + 2.0 * d_max
+    # gap between the halves, as in a laboratory box; below the smallest grain so none can leave through it
+    gap = min(settings.gap_fraction * settings.gradation.d50_mm, 0.9 * min(settings.gradation.sizes_mm)) * 1e-3
     zbot = -d.lower_height_m
     zfill_hi = zbot + d.fill_height_m
     zplaten0 = zfill_hi + 0.25 * d_max
@@ -278,14 +284,16 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "params.in": "# odec: parameters of this run (SI units). Generated; edit in.shear's logic, not these.\n"
         + _variables(params),
         "contact.in": _contact_text(settings),
+        "friction.in": _friction_text(settings.friction, settings.wall_friction),
+        "consolidate.in": template_text("consolidate.in"),
         "particles.in": _particles_text(settings, shape, seeds),
         "lower_box.stl": stl.format_ascii_stl(
             [(a, b, c) for a, b, c in stl.plate(-L / 2, L / 2, -W / 2, W / 2, zbot)]
-            + stl.box_walls(-L / 2, L / 2, -W / 2, W / 2, zbot, 0.0)
-            + stl.flange(-L / 2, L / 2, -W / 2, W / 2, 0.0, flange_w), "lower_box"),
+            + stl.box_walls(-L / 2, L / 2, -W / 2, W / 2, zbot, -gap / 2)
+            + stl.flange(-L / 2, L / 2, -W / 2, W / 2, -gap / 2, flange_w), "lower_box"),
         "upper_box.stl": stl.format_ascii_stl(
-            stl.box_walls(-L / 2, L / 2, -W / 2, W / 2, 0.0, ztop)
-            + stl.flange(-L / 2, L / 2, -W / 2, W / 2, 0.0, flange_w), "upper_box"),
+            stl.box_walls(-L / 2, L / 2, -W / 2, W / 2, gap / 2, ztop)
+            + stl.flange(-L / 2, L / 2, -W / 2, W / 2, gap / 2, flange_w), "upper_box"),
         "platen.stl": stl.format_ascii_stl(stl.plate(-L / 2, L / 2, -W / 2, W / 2, 0.0), "platen"),
     }
     if not shape.is_sphere:
@@ -308,9 +316,15 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     return ShearInputSet(files=files, parameters=parameters)
 
 
+def _friction_text(friction, wall_friction):
+    """The friction matrix for atom types 1 grains, 2 walls, 3 platen (frictionless)."""
+    mu = [[friction, wall_friction, 0.0], [wall_friction, wall_friction, 0.0], [0.0, 0.0, 0.0]]
+    return ("fix             m_mu all property/global coefficientFriction peratomtypepair 3 "
+            + " ".join(_liggghts_number(float(v)) for row in mu for v in row) + "\n")
+
+
 def _contact_text(s):
     n_types = 3
-    mu = [[s.friction, s.wall_friction, 0.0], [s.wall_friction, s.wall_friction, 0.0], [0.0, 0.0, 0.0]]
     lines = ["# odec: contact model. Atom types: 1 grains, 2 box walls, 3 frictionless platen."]
     if s.contact_model == "hertz":
         lines.append("variable        wall_model string hertz")
@@ -330,8 +344,7 @@ def _contact_text(s):
     lines.append(f"fix             m_nu all property/global poissonsRatio peratomtype {nu} {nu} {nu}")
     lines.append(f"fix             m_e all property/global coefficientRestitution peratomtypepair {n_types} "
                  + " ".join([rest] * 9))
-    lines.append(f"fix             m_mu all property/global coefficientFriction peratomtypepair {n_types} "
-                 + " ".join(_liggghts_number(float(v)) for row in mu for v in row))
+    lines.append(_friction_text(s.preparation_friction, s.wall_friction).rstrip())
     if s.contact_model == "hooke/stiffness":
         lines.append("fix             m_vc all property/global characteristicVelocity scalar 0.1")
     return "\n".join(lines) + "\n"
