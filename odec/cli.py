@@ -11,9 +11,9 @@ from .errors import OdecError
 from .validation import no_control_characters
 
 # The main job is sized to finish in about 10 minutes on 2 cores (the Daytona clumps dominate: 39 spheres each).
-DEMO_GRAINS = 200
-DEMO_BOX_MM = 2.6
-DEMO_SHEAR_MM = 0.26  # 10 % of the box length
+DEMO_GRAINS = 250
+DEMO_BOX_MM = 2.8
+DEMO_SHEAR_MM = None  # the default, 0.15 of the box length
 
 REFERENCE_TABLE_7_3 = (
     # material, 2-D simulation, 3-D simulation range, experiments (Das, table 7.3)
@@ -156,6 +156,61 @@ def cmd_clumps(args):
     return 0
 
 
+def load_grain_mask(path, *, voxel_size_mm=None, voxels_across=100, size_mm=None):
+    """A grain file -> (bool mask, voxel size in mm). ``.npy``: a boolean array (needs ``voxel_size_mm``);
+    ``.dat``/``.anm``: spherical-harmonic coefficients (VCCTL ``n m Re Im``), voxelised ``voxels_across`` voxels
+    across the equivalent diameter, in file units or rescaled to an equivalent diameter of ``size_mm``."""
+    import numpy as np
+
+    from .errors import InputError
+    from .validation import positive_number
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        if voxel_size_mm is None:
+            raise InputError(f"{str(path)!r}: a .npy mask needs --voxel-size MM")
+        h = positive_number("voxel size (mm)", voxel_size_mm)
+        try:
+            mask = np.load(path, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise InputError(f"cannot read mask {str(path)!r}: {exc}") from None
+        return mask, h
+    if suffix in (".dat", ".anm"):
+        from .grains.harmonics import read_anm, voxelize_sh
+
+        from .validation import positive_integer
+
+        n = positive_integer("voxels across", voxels_across)
+        coefficients = read_anm(path)
+        mask, h = voxelize_sh(coefficients, voxels_across=n)
+        if size_mm is not None:
+            h = positive_number("size (mm)", size_mm) / n
+        return mask, h
+    raise InputError(f"{str(path)!r}: unknown grain format {suffix!r} (use .npy or a VCCTL .dat coefficient file)")
+
+
+def cmd_clump(args):
+    from .clumps.coverage import odec_clump
+    from .clumps.report import clump_report, write_clump_files
+
+    mask, h = load_grain_mask(args.grain, voxel_size_mm=args.voxel_size, voxels_across=args.voxels_across,
+                              size_mm=args.size_mm)
+    result = odec_clump(mask, coverage=args.coverage, max_spheres=args.max_spheres,
+                        min_radius_ratio=args.min_radius_ratio, candidates=args.candidates)
+    report = clump_report(mask, result, h, density=args.density)
+    paths = write_clump_files(report, mask, args.output)
+    word = "discs" if mask.ndim == 2 else "spheres"
+    print(f"{args.grain}: {result.n_spheres} {word}, coverage {result.coverage:.4f} "
+          f"(target {result.target:g}), excess {report['excess']:.4f}, {result.seconds:.2f} s")
+    if not result.reached_target:
+        print(f"warning: target not reached ({result.stop_reason}); the best clump found is written",
+              file=sys.stderr)
+    for kind, path in paths.items():
+        print(f"  {kind:<12} {path}")
+    return 0
+
+
 def cmd_liggghts(args):
     from .liggghts.profile import LiggghtsProfile
 
@@ -186,6 +241,22 @@ def build_parser():
     p.add_argument("--export", metavar="KEY", help="write this clump as a multisphere file")
     p.add_argument("-o", "--output", help="file to write with --export")
     p.set_defaults(func=cmd_clumps)
+
+    p = sub.add_parser("clump", help="ODEC: cover a grain with overlapping spheres (discs in 2D)")
+    p.add_argument("grain", help="a .npy boolean mask (2D or 3D) or a VCCTL spherical-harmonic .dat file")
+    p.add_argument("-o", "--output", required=True, help="output prefix: OUT.multisphere, OUT.json, ...")
+    p.add_argument("--coverage", type=float, default=0.95, help="coverage target in (0, 1], default 0.95")
+    p.add_argument("--max-spheres", type=int, help="sphere budget")
+    p.add_argument("--min-radius-ratio", type=float, default=0.0,
+                   help="smallest sphere radius / equivalent radius of the grain, default 0")
+    p.add_argument("--voxel-size", type=float, help="voxel (pixel) size in mm, for .npy masks")
+    p.add_argument("--voxels-across", type=int, default=100,
+                   help="voxels across the equivalent diameter when voxelising a .dat grain, default 100")
+    p.add_argument("--size-mm", type=float, help="rescale a .dat grain to this equivalent diameter (mm)")
+    p.add_argument("--density", type=float, default=2500.0, help="grain density for mass properties (kg/m3)")
+    p.add_argument("--candidates", choices=["maximal-balls", "skeleton", "all"], default="maximal-balls",
+                   help="candidate centres, default maximal-balls")
+    p.set_defaults(func=cmd_clump)
 
     p = sub.add_parser("liggghts", help="show the LIGGGHTS binary odec will use and its version")
     p.set_defaults(func=cmd_liggghts)

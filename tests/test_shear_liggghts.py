@@ -102,3 +102,13 @@ def test_daytona_clumps_run_as_multisphere_bodies(tmp_path):
     log = (result.run_dir / "log.liggghts").read_text()
     assert "particletemplate/multisphere" in (result.run_dir / "particles.in").read_text()
     assert "inertia" in log.lower()
+
+
+def test_linear_contact_model_runs(tmp_path):
+    shape, _ = load_shape("spheres")
+    settings = ShearSettings(sigma_kpa=100.0, contact_model="hooke/stiffness", stiffness_n_per_m=5e4,
+                             **{**TINY, "shear_displacement_mm": 0.03})
+    result = run_shear_test(settings, shape, tmp_path / "hooke")
+    assert "hooke/stiffness" in (result.run_dir / "contact.in").read_text()
+    assert result.summary.sigma_mean_kpa == pytest.approx(100.0, rel=0.05)
+    assert result.steady

@@ -127,10 +127,11 @@ def solid_volume(atoms, shape):
 
 
 def escaped_grains(atoms, *, length_m, width_m, zbot_m, zplaten_m, displacement_m):
-    """Grains with a sphere centre outside the box (lower half, upper half shifted by ``displacement_m``)."""
+    """Grains with a sphere whose centre is more than its radius outside the box (lower half, upper half shifted by
+    ``displacement_m``): a sphere still touching a wall or pressed into the gap between the halves is inside."""
     x, y, z = (atoms[c].to_numpy() for c in ("x", "y", "z"))
     r = atoms["radius"].to_numpy()
-    tol = 0.5 * r
+    tol = r
     upper = z > 0
     x_lo = np.where(upper, -length_m / 2 + displacement_m, -length_m / 2) - tol
     x_hi = np.where(upper, length_m / 2 + displacement_m, length_m / 2) + tol

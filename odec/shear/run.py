@@ -44,6 +44,7 @@ class ShearTestResult:
     final: analysis.PackingState
     history: pd.DataFrame
     run_dir: Path
+    steady: bool = True  # consolidation met its force and kinetic-energy criteria before the chunk budget ran out
 
     def row(self):
         return {
@@ -59,6 +60,7 @@ class ShearTestResult:
             "coordination_consolidated": self.consolidated.coordination_number,
             "coordination_final": self.final.coordination_number,
             "grains": self.final.grains,
+            "consolidation_steady": self.steady,
             "run_dir": str(self.run_dir),
         }
 
@@ -134,7 +136,9 @@ def read_shear_test(run_dir, shape):
         states.append(analysis.packing_state(atoms, pairs, sample_volume_m3=L * W * (z_platen - zbot),
                                              solid_volume_m3=solid))
     sigma = params["settings"]["sigma_kpa"]
-    return ShearTestResult(sigma, summary, states[0], states[1], history, run_dir)
+    screen = (run_dir / "screen.txt").read_text(errors="replace")
+    steady = re.findall(r"ODEC_CONSOLIDATED stage=test steady=(\d)", screen)
+    return ShearTestResult(sigma, summary, states[0], states[1], history, run_dir, steady=steady[-1:] == ["1"])
 
 
 _INSERTED = re.compile(r"inserted (\d+) particle templates")

@@ -99,7 +99,7 @@ class ShearSettings:
     timestep_fraction: float = 0.2
     inertial_number: float = 1.0e-3
     shear_displacement_mm: float | None = None  # default 0.15 * box length
-    gap_fraction: float = 0.5  # gap between the box halves, as a fraction of D50 (capped below the smallest grain)
+    gap_fraction: float = 0.5  # gap between the box halves / D50 (capped below the smallest sub-sphere)
     history_rows: int = 400
 
     def __post_init__(self):
@@ -245,8 +245,11 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     d_max = max(settings.gradation.sizes_mm) * 1e-3
     shear = settings.shear_mm * 1e-3
     flange_w = shear + 2.0 * d_max
-    # gap between the halves, as in a laboratory box; below the smallest grain so none can leave through it
-    gap = min(settings.gap_fraction * settings.gradation.d50_mm, 0.9 * min(settings.gradation.sizes_mm)) * 1e-3
+    # Gap between the halves, as in a laboratory box, kept below 0.9 of the smallest sub-sphere diameter: no grain
+    # can pass it, and no clump can wedge a small sphere into it (measured: with a gap of 0.14 mm, tips of the
+    # Daytona clump's 0.05 mm spheres sat 0.1 mm deep in the slit).
+    narrowest = 2.0 * shape.smallest_radius * min(settings.gradation.sizes_mm)
+    gap = min(settings.gap_fraction * settings.gradation.d50_mm, 0.9 * narrowest) * 1e-3
     zbot = -d.lower_height_m
     zfill_hi = zbot + d.fill_height_m
     zplaten0 = zfill_hi + 0.25 * d_max
@@ -336,6 +339,14 @@ def _contact_text(s):
         kt = _liggghts_number(float(s.stiffness_n_per_m))
         lines.append(f"fix             m_kn all property/global kn peratomtypepair {n_types} " + " ".join([kn] * 9))
         lines.append(f"fix             m_kt all property/global kt peratomtypepair {n_types} " + " ".join([kt] * 9))
+        # viscous damping (per unit effective mass, 1/s) giving the restitution for a median grain pair
+        d50 = s.gradation.d50_mm * 1e-3
+        m_eff = 0.5 * s.density * math.pi / 6.0 * d50 ** 3
+        log_e = math.log(s.restitution)
+        zeta = -log_e / math.sqrt(math.pi ** 2 + log_e ** 2)
+        gamma = _liggghts_number(2.0 * zeta * math.sqrt(s.stiffness_n_per_m / m_eff))
+        lines.append(f"fix             m_gn all property/global gamman peratomtypepair {n_types} " + " ".join([gamma] * 9))
+        lines.append(f"fix             m_gt all property/global gammat peratomtypepair {n_types} " + " ".join([gamma] * 9))
     lines.append("pair_coeff      * *")
     e = _liggghts_number(float(s.youngs_modulus_pa))
     nu = _liggghts_number(float(s.poisson_ratio))

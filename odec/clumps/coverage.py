@@ -1,0 +1,220 @@
+"""ODEC: cover a grain mask with overlapping inscribed discs (2D) or spheres (3D), biggest uncovered gain first.
+
+Each candidate centre p carries its inscribed radius r_p (the Euclidean distance transform), so its disc or sphere
+lies inside the grain. Greedy: add the candidate that covers the most still-uncovered grain points, until the
+coverage target, the sphere budget, or a minimum gain. Coverage gain is submodular (a candidate's gain can only
+shrink as others are added), so the lazy priority queue of Minoux picks exactly the candidates the naive greedy picks
+(ties to the lowest candidate index in both), at a fraction of the cost.
+
+Grain points are the centres of the mask's pixels/voxels; a point is covered when it lies strictly inside a sphere.
+The inscribed radius is the distance to the nearest background point, so a sphere's points are all grain points;
+squared distances are compared with r^2 - 1e-9 because r = sqrt(k) squared is not always k in floating point.
+"""
+
+import heapq
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from ..validation import positive_integer
+from .skeleton import check_grain_mask, inscribed_radius, library_skeleton, maximal_ball_centres
+
+
+@dataclass
+class ClumpResult:
+    """Spheres chosen for one grain, in voxel units of the input (origin: centre of voxel [0, 0, 0])."""
+
+    centres_vox: np.ndarray
+    radii_vox: np.ndarray
+    coverage_curve: np.ndarray
+    grain_points: int
+    target: float
+    reached_target: bool
+    stop_reason: str
+    seconds: float
+    candidates: int
+    gain_evaluations: int
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def n_spheres(self):
+        return int(len(self.radii_vox))
+
+    @property
+    def coverage(self):
+        return float(self.coverage_curve[-1]) if len(self.coverage_curve) else 0.0
+
+
+class _Balls:
+    """Lattice offsets within a radius, cached by integer half-width; exact point counts of lattice balls."""
+
+    def __init__(self, ndim, max_radius):
+        self.ndim = ndim
+        k = int(math.ceil(max_radius)) + 1
+        axis = np.arange(-k, k + 1)
+        grids = np.meshgrid(*([axis] * ndim), indexing="ij")
+        self.sorted_d2 = np.sort(sum(g.astype(np.int64) ** 2 for g in grids).ravel())
+        self._d2 = {}
+
+    def count(self, radius):
+        """Number of lattice points strictly within ``radius`` of a lattice point."""
+        return int(np.searchsorted(self.sorted_d2, _r2(radius), side="left"))
+
+    def d2(self, half):
+        if half not in self._d2:
+            axis = np.arange(-half, half + 1)
+            grids = np.meshgrid(*([axis] * self.ndim), indexing="ij")
+            self._d2[half] = sum(g.astype(np.int64) ** 2 for g in grids)
+        return self._d2[half]
+
+
+def _r2(radius):
+    return radius * radius - 1e-9
+
+
+def _ball_slices(centre, radius, shape):
+    half = int(math.ceil(radius))
+    lo = [c - half for c in centre]
+    hi = [c + half + 1 for c in centre]
+    inner = tuple(slice(max(l, 0), min(h, n)) for l, h, n in zip(lo, hi, shape))
+    local = tuple(slice(s.start - l, s.stop - l) for s, l in zip(inner, lo))
+    return half, inner, local
+
+
+def _gain(uncovered, balls, centre, radius):
+    half, inner, local = _ball_slices(centre, radius, uncovered.shape)
+    inside = balls.d2(half)[local] < _r2(radius)
+    return int(np.count_nonzero(uncovered[inner] & inside))
+
+
+def _cover(uncovered, balls, centre, radius):
+    half, inner, local = _ball_slices(centre, radius, uncovered.shape)
+    inside = balls.d2(half)[local] < _r2(radius)
+    uncovered[inner] &= ~inside
+
+
+def clump_candidates(mask, *, method="maximal-balls", min_radius=1.0, radius=None):
+    """Candidate centres (integer index arrays, (n, ndim)) and their inscribed radii (voxels).
+
+    ``method``: ``"maximal-balls"`` (centres of maximal inscribed balls, default), ``"skeleton"`` (scikit-image
+    medial axis / skeleton) or ``"all"`` (every grain point). Candidates below ``min_radius`` voxels are dropped.
+    """
+    radius = inscribed_radius(mask) if radius is None else radius
+    if method == "maximal-balls":
+        where = maximal_ball_centres(mask, radius)
+    elif method == "skeleton":
+        where = library_skeleton(mask)
+    elif method == "all":
+        where = mask
+    else:
+        raise InputError(f"candidate method must be 'maximal-balls', 'skeleton' or 'all', got {method!r}")
+    where = where & (radius >= min_radius)
+    points = np.argwhere(where)
+    return points, radius[tuple(points.T)]
+
+
+def _check_target(coverage, max_spheres, min_gain_fraction):
+    try:
+        coverage = float(coverage)
+    except (TypeError, ValueError):
+        raise InputError(f"coverage target must be a number in (0, 1], got {coverage!r}") from None
+    if not (0.0 < coverage <= 1.0):
+        raise InputError(f"coverage target must lie in (0, 1], got {coverage!r}")
+    if max_spheres is not None:
+        max_spheres = positive_integer("max_spheres (sphere budget)", max_spheres)
+    if not (0.0 <= float(min_gain_fraction) < 1.0):
+        raise InputError(f"min_gain_fraction must lie in [0, 1), got {min_gain_fraction!r}")
+    return coverage, max_spheres
+
+
+def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, min_gain_fraction=0.0,
+               candidates="maximal-balls", method="lazy"):
+    """Cover ``mask`` greedily with inscribed discs/spheres.
+
+    Parameters
+    ----------
+    mask : bool array, 2D or 3D
+        One grain, not touching the border.
+    coverage : float in (0, 1]
+        Stop once this fraction of grain points is covered.
+    max_spheres : int, optional
+        Sphere budget; the best clump within it is returned and says it missed the target.
+    min_radius_ratio : float
+        Drop candidates whose radius is below this fraction of the grain's equivalent radius (tiny spheres shrink
+        the DEM time step).
+    min_gain_fraction : float
+        Stop when the best candidate would add less than this fraction of the grain's points.
+    candidates : {"maximal-balls", "skeleton", "all"}
+    method : {"lazy", "naive"}
+        Lazy priority queue (default) or the naive greedy that re-evaluates every candidate each step.
+
+    Returns
+    -------
+    ClumpResult
+    """
+    check_grain_mask(mask)
+    coverage, max_spheres = _check_target(coverage, max_spheres, min_gain_fraction)
+    if method not in ("lazy", "naive"):
+        raise InputError(f"method must be 'lazy' or 'naive', got {method!r}")
+    started = time.perf_counter()
+    radius_field = inscribed_radius(mask)
+    n_points = int(mask.sum())
+    r_eq = (n_points / math.pi) ** 0.5 if mask.ndim == 2 else (3.0 * n_points / (4.0 * math.pi)) ** (1.0 / 3.0)
+    min_radius = max(1.0, float(min_radius_ratio) * r_eq)
+    points, radii = clump_candidates(mask, method=candidates, min_radius=min_radius, radius=radius_field)
+    if len(points) == 0:
+        raise InputError(f"no candidate sphere of radius >= {min_radius:.3g} voxels; lower min_radius_ratio "
+                         f"or use a finer voxel size")
+    balls = _Balls(mask.ndim, float(radii.max()))
+    uncovered = mask.copy()
+    remaining = n_points
+    goal = math.ceil(coverage * n_points - 1e-9)
+    min_gain = max(1, int(math.ceil(min_gain_fraction * n_points)))
+    chosen, curve = [], []
+    evaluations = 0
+    reason = "target reached"
+    if method == "lazy":
+        heap = [(-balls.count(r), i) for i, r in enumerate(radii)]
+        heapq.heapify(heap)
+    while n_points - remaining < goal:
+        if max_spheres is not None and len(chosen) >= max_spheres:
+            reason = "sphere budget reached"
+            break
+        if method == "lazy":
+            best = None
+            while heap:
+                bound, i = heapq.heappop(heap)
+                gain = _gain(uncovered, balls, tuple(points[i]), radii[i])
+                evaluations += 1
+                if not heap or (-gain, i) <= heap[0]:
+                    best = (gain, i)
+                    break
+                heapq.heappush(heap, (-gain, i))
+            if best is None:
+                reason = "no candidate left"
+                break
+            gain, i = best
+        else:
+            gains = np.array([_gain(uncovered, balls, tuple(p), r) for p, r in zip(points, radii)])
+            evaluations += len(gains)
+            i = int(np.argmax(gains))  # lowest index among ties
+            gain = int(gains[i])
+        if gain < min_gain:
+            reason = "no candidate adds the minimum gain"
+            break
+        _cover(uncovered, balls, tuple(points[i]), radii[i])
+        remaining -= gain
+        chosen.append(i)
+        curve.append((n_points - remaining) / n_points)
+    seconds = time.perf_counter() - started
+    reached = n_points - remaining >= goal
+    return ClumpResult(
+        centres_vox=points[chosen].astype(float), radii_vox=radii[chosen].astype(float),
+        coverage_curve=np.array(curve), grain_points=n_points, target=coverage, reached_target=reached,
+        stop_reason=reason if not reached or reason == "target reached" else reason,
+        seconds=seconds, candidates=int(len(points)), gain_evaluations=evaluations,
+        extra={"min_radius_vox": min_radius, "equivalent_radius_vox": r_eq},
+    )

@@ -1,0 +1,209 @@
+"""A clump in physical units with its quality and mass properties, and the files it is written to.
+
+Quality (pure computation): excess (share of the clump's volume outside the grain, on a grid twice as fine as the
+mask), surface distance between grain and clump, exact mass properties of the union, and the error of the
+dissertation's density scaling (equation 2.17: spheres summed as if they did not overlap, density scaled to the grain
+mass) against them.
+"""
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from .coverage import _ball_slices
+from .io import format_multisphere
+from .mass import density_scaling_properties, union_mass_properties
+
+
+def _fine_union(shape, centres, radii, factor=2):
+    """The union rasterised on a grid ``factor`` times finer than the mask (cell centres at voxel sub-positions)."""
+    fine_shape = tuple(n * factor for n in shape)
+    union = np.zeros(fine_shape, dtype=bool)
+    for c, r in zip(centres, radii):
+        # fine cell j has its centre at (j + 0.5) / factor - 0.5 in voxel coordinates
+        fc = (np.asarray(c) + 0.5) * factor - 0.5
+        base = np.round(fc).astype(int)
+        rf = r * factor
+        _, inner, _ = _ball_slices(tuple(base), rf + 1, fine_shape)
+        grids = np.meshgrid(*[np.arange(s.start, s.stop) - fc[k] for k, s in enumerate(inner)], indexing="ij")
+        d2 = sum(g * g for g in grids)
+        union[inner] |= d2 < rf * rf
+    return union
+
+
+def clump_quality(mask, result):
+    """Excess outside the grain and grain-surface-to-clump distances (voxels) of a ClumpResult."""
+    union = _fine_union(mask.shape, result.centres_vox, result.radii_vox)
+    fine_mask = mask
+    for axis in range(mask.ndim):
+        fine_mask = np.repeat(fine_mask, 2, axis=axis)
+    union_cells = int(union.sum())
+    excess = float((union & ~fine_mask).sum() / union_cells) if union_cells else 0.0
+    surface = mask & ~ndimage.binary_erosion(mask)
+    points = np.argwhere(surface).astype(float)
+    signed = np.full(len(points), np.inf)
+    for c, r in zip(result.centres_vox, result.radii_vox):
+        signed = np.minimum(signed, np.linalg.norm(points - c, axis=1) - r)
+    distance = np.abs(signed)
+    return {"excess": excess, "surface_distance_mean_vox": float(distance.mean()),
+            "surface_distance_max_vox": float(distance.max())}
+
+
+def clump_report(mask, result, voxel_size_mm, *, density=2500.0):
+    """Everything about a clump in mm (and normalised by the grain's equivalent diameter), as a JSON-ready dict.
+
+    ``com_input_mm`` is the clump's centre of mass in the input's frame (origin at the centre of voxel [0, 0, 0],
+    axes in array index order); the written sphere centres are relative to it.
+    """
+    h = float(voxel_size_mm)
+    ndim = mask.ndim
+    centres = result.centres_vox * h
+    radii = result.radii_vox * h
+    n_points = int(mask.sum())
+    if ndim == 2:
+        d_eq = 2.0 * math.sqrt(n_points * h * h / math.pi)
+        c3 = np.c_[centres, np.zeros(len(centres))]
+    else:
+        d_eq = (6.0 * n_points * h ** 3 / math.pi) ** (1.0 / 3.0)
+        c3 = centres
+    quality = clump_quality(mask, result)
+    props = union_mass_properties(c3, radii, cells_across=200)
+    com = props.centre[:ndim]
+    grain_volume = n_points * h ** ndim if ndim == 3 else None
+    report = {
+        "dimension": ndim,
+        "n_spheres": result.n_spheres,
+        "coverage": result.coverage,
+        "coverage_target": result.target,
+        "reached_target": result.reached_target,
+        "stop_reason": result.stop_reason,
+        "coverage_curve": result.coverage_curve.tolist(),
+        "excess": quality["excess"],
+        "surface_distance_mean_mm": quality["surface_distance_mean_vox"] * h,
+        "surface_distance_max_mm": quality["surface_distance_max_vox"] * h,
+        "voxel_size_mm": h,
+        "equivalent_diameter_mm": d_eq,
+        "com_input_mm": com.tolist(),
+        "centres_mm": (centres - com).tolist(),
+        "radii_mm": radii.tolist(),
+        "centres_normalised": ((centres - com) / d_eq).tolist(),
+        "radii_normalised": (radii / d_eq).tolist(),
+        "seconds": result.seconds,
+        "candidates": result.candidates,
+        "gain_evaluations": result.gain_evaluations,
+    }
+    if ndim == 3:
+        inertia = props.inertia  # per unit density, about the centre of mass, mm^5
+        naive_volume, _, naive_inertia = density_scaling_properties(c3 - props.centre, radii)
+        # equation 2.17: density scaled so the summed spheres weigh what the grain weighs
+        rho_scaled = density * grain_volume / naive_volume
+        exact = density * grain_volume / props.volume * inertia  # union given the grain's mass
+        naive = rho_scaled * naive_inertia
+        report["mass_properties"] = {
+            "volume_mm3": props.volume,
+            "mass_kg": density * props.volume * 1e-9,
+            "density_kg_m3": density,
+            "inertia_tensor_kg_m2": (density * inertia * 1e-15).tolist(),
+            "principal_moments_kg_m2": (density * props.principal_moments * 1e-15).tolist(),
+            "principal_axes": np.linalg.eigh(inertia)[1].tolist(),
+            "grain_volume_mm3": grain_volume,
+        }
+        report["density_scaling_error"] = {
+            "summed_sphere_volume_over_union": naive_volume / props.volume,
+            "principal_moment_relative_error": (
+                (np.linalg.eigvalsh(naive) - np.linalg.eigvalsh(exact)) / np.linalg.eigvalsh(exact)).tolist(),
+        }
+    return report
+
+
+def template_line(report, multisphere_name, *, seed=15485863, template_type=1):
+    """A ready ``fix particletemplate/multisphere`` line (SI, the file in mm with ``scale 0.001``)."""
+    mp = report["mass_properties"]
+    t = np.asarray(mp["inertia_tensor_kg_m2"])
+    tensor = " ".join(f"{t[i, j]:.10g}" for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))
+    return (f"fix pts{template_type} all particletemplate/multisphere {seed} atom_type 1 density constant "
+            f"{mp['density_kg_m3']:g} nspheres {report['n_spheres']} ntry 1000000 spheres file {multisphere_name} "
+            f"scale 0.001 type {template_type} mass {mp['mass_kg']:.10g} inertia_tensor {tensor} use_density")
+
+
+def vtk_text(report):
+    """Legacy ASCII VTK polydata: sphere centres with a ``radius`` point array (ParaView: Glyph by radius)."""
+    centres = np.asarray(report["centres_mm"])
+    if centres.shape[1] == 2:
+        centres = np.c_[centres, np.zeros(len(centres))]
+    lines = ["# vtk DataFile Version 3.0", "odec clump (mm)", "ASCII", "DATASET POLYDATA",
+             f"POINTS {len(centres)} double"]
+    lines += [f"{x:.10g} {y:.10g} {z:.10g}" for x, y, z in centres]
+    lines += [f"VERTICES {len(centres)} {2 * len(centres)}"] + [f"1 {i}" for i in range(len(centres))]
+    lines += [f"POINT_DATA {len(centres)}", "SCALARS radius double 1", "LOOKUP_TABLE default"]
+    lines += [f"{r:.10g}" for r in report["radii_mm"]]
+    return "\n".join(lines) + "\n"
+
+
+def _atomic_write(path, text):
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def write_clump_files(report, mask, out_prefix):
+    """Write OUT.multisphere, OUT.json, OUT.csv, OUT.vtk and OUT.png; return their paths."""
+    out = Path(out_prefix)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    centres = np.asarray(report["centres_mm"])
+    radii = np.asarray(report["radii_mm"])
+    c3 = centres if centres.shape[1] == 3 else np.c_[centres, np.zeros(len(centres))]
+    paths = {}
+    paths["multisphere"] = out.with_name(out.name + ".multisphere")
+    _atomic_write(paths["multisphere"], format_multisphere(
+        c3, radii, comment=f"odec clump: {report['n_spheres']} spheres, coverage {report['coverage']:.4f}, mm, "
+                           f"centred on the centre of mass"))
+    if report["dimension"] == 3:
+        report = dict(report, liggghts_template=template_line(report, paths["multisphere"].name))
+    paths["json"] = out.with_name(out.name + ".json")
+    _atomic_write(paths["json"], json.dumps(report, indent=2) + "\n")
+    paths["csv"] = out.with_name(out.name + ".csv")
+    rows = ["sphere,x_mm,y_mm,z_mm,r_mm,coverage_after"] + [
+        f"{k + 1},{x:.10g},{y:.10g},{z:.10g},{r:.10g},{cov:.6f}"
+        for k, ((x, y, z), r, cov) in enumerate(zip(c3, radii, report["coverage_curve"]))]
+    _atomic_write(paths["csv"], "\n".join(rows) + "\n")
+    paths["vtk"] = out.with_name(out.name + ".vtk")
+    _atomic_write(paths["vtk"], vtk_text(report))
+    paths["png"] = out.with_name(out.name + ".png")
+    _plot(report, mask, paths["png"])
+    return paths
+
+
+def _plot(report, mask, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle
+
+    h = report["voxel_size_mm"]
+    com = np.asarray(report["com_input_mm"])
+    centres = np.asarray(report["centres_mm"]) + com
+    radii = np.asarray(report["radii_mm"])
+    views = [(0, 1)] if mask.ndim == 2 else [(1, 2), (0, 2), (0, 1)]
+    fig, axes = plt.subplots(1, len(views), figsize=(4.5 * len(views), 4.5), squeeze=False)
+    for ax, (a, b) in zip(axes[0], views):
+        image = mask if mask.ndim == 2 else mask.any(axis=3 - a - b)
+        ax.imshow(image.T, origin="lower", cmap="Greys", alpha=0.35,
+                  extent=(-0.5 * h, (image.shape[0] - 0.5) * h, -0.5 * h, (image.shape[1] - 0.5) * h))
+        for c, r in zip(centres, radii):
+            ax.add_patch(Circle((c[a], c[b]), r, fill=False, lw=0.8, color="tab:red"))
+        ax.set_aspect("equal")
+        ax.set(xlabel=f"axis {a} (mm)", ylabel=f"axis {b} (mm)")
+    fig.suptitle(f"{report['n_spheres']} {'discs' if mask.ndim == 2 else 'spheres'}, coverage "
+                 f"{100 * report['coverage']:.1f} %")
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=100)
+    plt.close(fig)
+    os.replace(tmp, path)

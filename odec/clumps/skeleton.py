@@ -1,0 +1,168 @@
+"""Skeletons of grain masks with the inscribed radius at every skeleton point (2D medial axis, 3D medial surface).
+
+Three ways to the same idea, the locus of centres of maximal inscribed discs/spheres:
+
+- :func:`maximal_ball_centres`: a point is kept when no neighbour's inscribed ball contains its own
+  (r_q >= r_p + |p - q|), from the Euclidean distance transform. Fast on 3D volumes; a superset of the medial axis.
+- :func:`library_skeleton`: scikit-image (``medial_axis`` in 2D, ``skeletonize`` (Lee) in 3D).
+- :func:`das_skeleton`: the dissertation's criterion (chapter 6.1.1): a point is on the skeleton when the boundary
+  points whose distance lies within [Dmin, Dmin + tolerance] are not all adjacent, i.e. they fall in at least two
+  groups separated along the outline by more than ``threshold`` boundary points (2D) or in at least two separate
+  26-connected patches (3D).
+"""
+
+import itertools
+
+import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
+
+from ..errors import InputError
+
+
+def check_grain_mask(mask, *, name="mask"):
+    """Return ``mask`` if it is a boolean 2D/3D array holding one connected grain that does not touch the border."""
+    if not isinstance(mask, np.ndarray):
+        raise InputError(f"{name} must be a numpy array, got {type(mask).__name__}")
+    if mask.dtype != bool:
+        raise InputError(f"{name} must be boolean (True inside the grain), got dtype {mask.dtype}")
+    if mask.ndim not in (2, 3):
+        raise InputError(f"{name} must be 2D or 3D, got {mask.ndim} dimensions")
+    count = int(mask.sum())
+    if count == 0:
+        raise InputError(f"{name} is empty: no grain pixel/voxel")
+    if count < 2:
+        raise InputError(f"{name} holds a single pixel/voxel, too small to describe")
+    for axis in range(mask.ndim):
+        if mask.take(0, axis=axis).any() or mask.take(-1, axis=axis).any():
+            raise InputError(f"{name}: the grain touches the array border; pad it with background "
+                             f"(numpy.pad(mask, 1)) so its boundary is known")
+    _, components = ndimage.label(mask, structure=np.ones((3,) * mask.ndim))
+    if components != 1:
+        raise InputError(f"{name} holds {components} separate grains; give one grain at a time")
+    return mask
+
+
+def inscribed_radius(mask):
+    """Euclidean distance (pixels/voxels) from every grain point to the nearest background point centre."""
+    return ndimage.distance_transform_edt(mask)
+
+
+def _neighbour_offsets(ndim):
+    return [o for o in itertools.product((-1, 0, 1), repeat=ndim) if any(o)]
+
+
+def maximal_ball_centres(mask, radius=None, *, slack=0.5):
+    """Boolean array of the centres of maximal inscribed balls.
+
+    The distance transform is 1-Lipschitz, so a neighbour's ball nearly contains p's along the gradient everywhere
+    but on the ridge; p is kept when every neighbour q has r_q < r_p + |p - q| - ``slack`` (voxels). ``slack = 0``
+    keeps most grain points; 0.5 keeps a thin ridge.
+    """
+    radius = inscribed_radius(mask) if radius is None else radius
+    keep = mask.copy()
+    padded = np.pad(radius, 1)
+    for offset in _neighbour_offsets(mask.ndim):
+        shifted = padded[tuple(slice(1 + o, padded.shape[k] - 1 + o) for k, o in enumerate(offset))]
+        keep &= shifted < radius + np.sqrt(np.dot(offset, offset)) - slack - 1e-9
+    return keep
+
+
+def library_skeleton(mask):
+    """scikit-image's skeleton: ``medial_axis`` in 2D, ``skeletonize`` (Lee 1994) in 3D."""
+    from skimage.morphology import medial_axis, skeletonize
+
+    if mask.ndim == 2:
+        return medial_axis(mask)
+    return skeletonize(mask).astype(bool)
+
+
+def _boundary_points(mask):
+    eroded = ndimage.binary_erosion(mask, structure=ndimage.generate_binary_structure(mask.ndim, 1))
+    return mask & ~eroded
+
+
+def _ordered_outline(mask):
+    """Boundary pixels of a 2D grain in outline order (Moore neighbour tracing), as an (n, 2) integer array."""
+    boundary = _boundary_points(mask)
+    start = tuple(np.argwhere(boundary)[0])
+    # Moore tracing: 8 directions clockwise starting west
+    dirs = [(0, -1), (-1, -1), (-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1)]
+    outline = [start]
+    current, back = start, 0
+    for _ in range(4 * boundary.sum() + 8):
+        for k in range(8):
+            d = (back + k) % 8
+            candidate = (current[0] + dirs[d][0], current[1] + dirs[d][1])
+            if mask[candidate]:
+                outline.append(candidate)
+                current = candidate
+                back = (d + 5) % 8  # start the next search just after the direction we came from
+                break
+        if current == start and len(outline) > 2:
+            break
+    points = np.array(outline[:-1])
+    # keep first occurrences, in order
+    _, first = np.unique(points, axis=0, return_index=True)
+    return points[np.sort(first)]
+
+
+def das_skeleton(mask, *, threshold=10, tolerance=1.0, candidates=None):
+    """The dissertation's skeleton criterion, evaluated at ``candidates`` (default: every grain point).
+
+    Parameters
+    ----------
+    mask : bool array, 2D or 3D
+    threshold : int
+        2D: boundary points closer than this along the outline count as adjacent (the dissertation used 10 pixels).
+    tolerance : float
+        Boundary points within [Dmin, Dmin + tolerance] of the point are its nearest ones (pixels/voxels).
+    candidates : bool array, optional
+        Where to evaluate; restricting it (e.g. to :func:`maximal_ball_centres`) is much faster.
+
+    Returns
+    -------
+    bool array, True on the skeleton.
+    """
+    check_grain_mask(mask)
+    where = mask if candidates is None else (mask & candidates)
+    if mask.ndim == 2:
+        boundary = _ordered_outline(mask)
+    else:
+        boundary = np.argwhere(_boundary_points(mask))
+    tree = cKDTree(boundary)
+    points = np.argwhere(where)
+    dmin, _ = tree.query(points)
+    skeleton = np.zeros(mask.shape, dtype=bool)
+    n = len(boundary)
+    for p, d in zip(points, dmin):
+        near = np.array(tree.query_ball_point(p, d + tolerance), dtype=int)
+        if len(near) < 2:
+            continue
+        if mask.ndim == 2:
+            idx = np.sort(near)
+            gaps = np.diff(np.concatenate([idx, [idx[0] + n]]))
+            groups = int(np.sum(gaps > threshold))
+            on = groups >= 2
+        else:
+            sub = cKDTree(boundary[near])
+            pairs = sub.query_pairs(np.sqrt(3) + 1e-9, output_type="ndarray")
+            on = _components(len(near), pairs) >= 2
+        skeleton[tuple(p)] = on
+    return skeleton
+
+
+def _components(n, pairs):
+    parent = np.arange(n)
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for a, b in pairs:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+    return len({find(i) for i in range(n)})

@@ -1,0 +1,86 @@
+"""Spherical-harmonic grains in the ``n m Re Im`` format of NIST's VCCTL and Garboczi's work.
+
+The surface is r(theta, phi) = Re sum_{n,m} a_nm Y_n^m(theta, phi), theta the polar angle from +z, phi the azimuth,
+with Y_n^m the orthonormal complex harmonic with the Condon-Shortley phase (``scipy.special.sph_harm_y``); see
+``../shared/data/vcctl-ma106a-fine/README.md`` for the convention. The length unit of the files is not stated.
+"""
+
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+from scipy.special import sph_harm_y_all
+
+from ..errors import InputError
+
+
+def read_anm(path):
+    """Read a coefficient file; return ``{(n, m): complex}``. Refuses missing lines, NaN and bad fields."""
+    path = Path(path)
+    try:
+        lines = path.read_text().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read coefficient file {str(path)!r}: {exc}") from None
+    coefficients = {}
+    for number, line in enumerate(lines, start=1):
+        fields = line.split()
+        if not fields:
+            continue
+        if len(fields) != 4:
+            raise InputError(f"{str(path)!r}, line {number}: expected 'n m Re Im', got {line.strip()!r}")
+        try:
+            n, m = int(fields[0]), int(fields[1])
+            value = complex(float(fields[2]), float(fields[3]))
+        except ValueError:
+            raise InputError(f"{str(path)!r}, line {number}: not numbers: {line.strip()!r}") from None
+        if not (np.isfinite(value.real) and np.isfinite(value.imag)):
+            raise InputError(f"{str(path)!r}, line {number}: NaN or infinite coefficient")
+        if abs(m) > n or n < 0:
+            raise InputError(f"{str(path)!r}, line {number}: order m = {m} outside [-n, n] for n = {n}")
+        coefficients[(n, m)] = value
+    if not coefficients:
+        raise InputError(f"coefficient file {str(path)!r} holds no coefficient")
+    degree = max(n for n, _ in coefficients)
+    missing = [(n, m) for n in range(degree + 1) for m in range(-n, n + 1) if (n, m) not in coefficients]
+    if missing:
+        raise InputError(f"coefficient file {str(path)!r} lacks {len(missing)} coefficient(s), first (n, m) = "
+                         f"{missing[0]} (a line is missing?)")
+    return coefficients
+
+
+def sh_radius(coefficients, theta, phi):
+    """r(theta, phi) (file units) on arrays of polar angle ``theta`` and azimuth ``phi``."""
+    theta, phi = np.broadcast_arrays(np.asarray(theta, float), np.asarray(phi, float))
+    degree = max(n for n, _ in coefficients)
+    harmonics = sph_harm_y_all(degree, degree, theta, phi)  # [n, m] with negative m at the end (index m % size)
+    size = harmonics.shape[1]
+    total = np.zeros(theta.shape, dtype=complex)
+    for (n, m), a in coefficients.items():
+        total += a * harmonics[n, m % size]
+    return total.real
+
+
+def voxelize_sh(coefficients, *, voxels_across=100, grid=(181, 361)):
+    """Boolean voxel mask of a star-shaped SH grain, ``voxels_across`` voxels across its equivalent diameter.
+
+    Returns ``(mask, voxel_size)`` with the voxel size in file units. A voxel is inside when its centre's distance
+    from the expansion centre is below r in its direction (r interpolated from a ``grid`` of (theta, phi)).
+    """
+    theta = np.linspace(0.0, np.pi, grid[0])
+    phi = np.linspace(0.0, 2.0 * np.pi, grid[1])
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    r = sh_radius(coefficients, t, p)
+    if np.any(r <= 0):
+        raise InputError("spherical-harmonic surface has r <= 0 somewhere: not a star-shaped grain")
+    volume = float(np.trapezoid(np.trapezoid(r ** 3 / 3.0 * np.sin(t), phi, axis=1), theta))
+    d_eq = (6.0 * volume / np.pi) ** (1.0 / 3.0)
+    h = d_eq / float(voxels_across)
+    half = int(np.ceil(r.max() / h)) + 2
+    axis = (np.arange(-half, half + 1)) * h
+    x, y, z = np.meshgrid(axis, axis, axis, indexing="ij")
+    rho = np.sqrt(x * x + y * y + z * z)
+    th = np.arccos(np.clip(z / np.where(rho > 0, rho, 1.0), -1.0, 1.0))
+    ph = np.mod(np.arctan2(y, x), 2.0 * np.pi)
+    surface = RegularGridInterpolator((theta, phi), r)(np.stack([th.ravel(), ph.ravel()], axis=1))
+    mask = (rho.ravel() < surface).reshape(rho.shape)
+    return mask, h
