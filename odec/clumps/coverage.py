@@ -130,6 +130,64 @@ def _check_target(coverage, max_spheres, min_gain_fraction):
     return coverage, max_spheres
 
 
+@dataclass
+class _State:
+    """The greedy's progress, shared across candidate stages."""
+
+    uncovered: np.ndarray
+    n_points: int
+    goal: int
+    max_spheres: int | None
+    min_gain: int
+    covered: int = 0
+    evaluations: int = 0
+    centres: list = field(default_factory=list)
+    radii: list = field(default_factory=list)
+    curve: list = field(default_factory=list)
+
+
+def _greedy(points, radii, balls, state, method):
+    """Add spheres from one candidate set until a stop; return the reason.
+
+    Lazy: a heap of upper bounds on each candidate's gain (exact lattice counts while nothing is covered); the top is
+    re-evaluated and taken when its exact gain still beats every other bound (ties: lowest index, as the naive).
+    """
+    if method == "lazy":
+        heap = [(-balls.count(r), i) for i, r in enumerate(radii)]
+        heapq.heapify(heap)
+    while state.covered < state.goal:
+        if state.max_spheres is not None and len(state.radii) >= state.max_spheres:
+            return "sphere budget reached"
+        if method == "lazy":
+            best = None
+            while heap:
+                _, i = heapq.heappop(heap)
+                gain = _gain(state.uncovered, balls, tuple(points[i]), radii[i])
+                state.evaluations += 1
+                if not heap or (-gain, i) <= heap[0]:
+                    best = (gain, i)
+                    break
+                heapq.heappush(heap, (-gain, i))
+            if best is None:
+                return "candidates exhausted"
+            gain, i = best
+        else:
+            gains = np.array([_gain(state.uncovered, balls, tuple(p), r) for p, r in zip(points, radii)])
+            state.evaluations += len(gains)
+            i = int(np.argmax(gains))  # lowest index among ties
+            gain = int(gains[i])
+        if gain == 0:
+            return "candidates exhausted"
+        if gain < state.min_gain:
+            return "no candidate adds the minimum gain"
+        _cover(state.uncovered, balls, tuple(points[i]), radii[i])
+        state.covered += gain
+        state.centres.append(points[i])
+        state.radii.append(radii[i])
+        state.curve.append(state.covered / state.n_points)
+    return "target reached"
+
+
 def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, min_gain_fraction=0.0,
                candidates="maximal-balls", method="lazy"):
     """Cover ``mask`` greedily with inscribed discs/spheres.
@@ -148,6 +206,8 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
     min_gain_fraction : float
         Stop when the best candidate would add less than this fraction of the grain's points.
     candidates : {"maximal-balls", "skeleton", "all"}
+        Where sphere centres may go. When a thin set's gains are exhausted before the target, the greedy goes on
+        over every grain point (``extra["candidate_stages"] == 2``).
     method : {"lazy", "naive"}
         Lazy priority queue (default) or the naive greedy that re-evaluates every candidate each step.
 
@@ -168,53 +228,23 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
     if len(points) == 0:
         raise InputError(f"no candidate sphere of radius >= {min_radius:.3g} voxels; lower min_radius_ratio "
                          f"or use a finer voxel size")
-    balls = _Balls(mask.ndim, float(radii.max()))
-    uncovered = mask.copy()
-    remaining = n_points
-    goal = math.ceil(coverage * n_points - 1e-9)
-    min_gain = max(1, int(math.ceil(min_gain_fraction * n_points)))
-    chosen, curve = [], []
-    evaluations = 0
-    reason = "target reached"
-    if method == "lazy":
-        heap = [(-balls.count(r), i) for i, r in enumerate(radii)]
-        heapq.heapify(heap)
-    while n_points - remaining < goal:
-        if max_spheres is not None and len(chosen) >= max_spheres:
-            reason = "sphere budget reached"
-            break
-        if method == "lazy":
-            best = None
-            while heap:
-                bound, i = heapq.heappop(heap)
-                gain = _gain(uncovered, balls, tuple(points[i]), radii[i])
-                evaluations += 1
-                if not heap or (-gain, i) <= heap[0]:
-                    best = (gain, i)
-                    break
-                heapq.heappush(heap, (-gain, i))
-            if best is None:
-                reason = "no candidate left"
-                break
-            gain, i = best
-        else:
-            gains = np.array([_gain(uncovered, balls, tuple(p), r) for p, r in zip(points, radii)])
-            evaluations += len(gains)
-            i = int(np.argmax(gains))  # lowest index among ties
-            gain = int(gains[i])
-        if gain < min_gain:
-            reason = "no candidate adds the minimum gain"
-            break
-        _cover(uncovered, balls, tuple(points[i]), radii[i])
-        remaining -= gain
-        chosen.append(i)
-        curve.append((n_points - remaining) / n_points)
+    balls = _Balls(mask.ndim, float(radius_field.max()))
+    state = _State(uncovered=mask.copy(), n_points=n_points, goal=math.ceil(coverage * n_points - 1e-9),
+                   max_spheres=max_spheres, min_gain=max(1, int(math.ceil(min_gain_fraction * n_points))))
+    reason = _greedy(points, radii, balls, state, method)
+    stages = 1
+    if reason == "candidates exhausted" and candidates != "all":
+        # the thin candidate set cannot reach into every corner: finish over every grain point
+        points_all, radii_all = clump_candidates(mask, method="all", min_radius=min_radius, radius=radius_field)
+        reason = _greedy(points_all, radii_all, balls, state, method)
+        stages = 2
+    centres = np.array(state.centres, dtype=float).reshape(-1, mask.ndim)
+    radii_chosen = np.array(state.radii, dtype=float)
+    curve = np.array(state.curve)
     seconds = time.perf_counter() - started
-    reached = n_points - remaining >= goal
     return ClumpResult(
-        centres_vox=points[chosen].astype(float), radii_vox=radii[chosen].astype(float),
-        coverage_curve=np.array(curve), grain_points=n_points, target=coverage, reached_target=reached,
-        stop_reason=reason if not reached or reason == "target reached" else reason,
-        seconds=seconds, candidates=int(len(points)), gain_evaluations=evaluations,
-        extra={"min_radius_vox": min_radius, "equivalent_radius_vox": r_eq},
+        centres_vox=centres, radii_vox=radii_chosen, coverage_curve=curve, grain_points=n_points,
+        target=coverage, reached_target=state.covered >= state.goal, stop_reason=reason, seconds=seconds,
+        candidates=int(len(points)), gain_evaluations=state.evaluations,
+        extra={"min_radius_vox": min_radius, "equivalent_radius_vox": r_eq, "candidate_stages": stages},
     )

@@ -52,12 +52,13 @@ def _neighbour_offsets(ndim):
     return [o for o in itertools.product((-1, 0, 1), repeat=ndim) if any(o)]
 
 
-def maximal_ball_centres(mask, radius=None, *, slack=0.5):
+def maximal_ball_centres(mask, radius=None, *, slack=0.3):
     """Boolean array of the centres of maximal inscribed balls.
 
     The distance transform is 1-Lipschitz, so a neighbour's ball nearly contains p's along the gradient everywhere
     but on the ridge; p is kept when every neighbour q has r_q < r_p + |p - q| - ``slack`` (voxels). ``slack = 0``
-    keeps most grain points; 0.5 keeps a thin ridge.
+    keeps most grain points; the default 0.3 keeps a thin ridge yet reaches into corners (measured on a 200 x 200
+    pixel grain: 297 candidates and 10 discs to 98 %, where 0.5 left 85 candidates that could not reach 98 %).
     """
     radius = inscribed_radius(mask) if radius is None else radius
     keep = mask.copy()
