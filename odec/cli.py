@@ -94,6 +94,10 @@ def cmd_shear(args):
 
 def _print_series(name, series):
     env = series.envelope
+    for test in series.tests:
+        if not test.steady:
+            print(f"warning: {test.run_dir.name}: consolidation did not meet its force and kinetic-energy criteria "
+                  f"before its step budget; the test sheared what it had", file=sys.stderr)
     print(series.table.drop(columns=["run_dir"]).round(3).to_string(index=False))
     print(f"{name}: phi_peak = {env.phi_peak_deg:.1f} deg (R2 {env.r2_peak:.3f}), "
           f"phi_residual = {env.phi_residual_deg:.1f} deg, c_peak = {env.c_peak_kpa:.1f} kPa, "

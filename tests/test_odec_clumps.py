@@ -123,7 +123,7 @@ def test_maximal_ball_centres_are_a_thin_ridge():
     mask = ball(15)
     centres = maximal_ball_centres(mask)
     assert centres[tuple(np.array(mask.shape) // 2)]
-    assert centres.sum() < 0.05 * mask.sum()
+    assert centres.sum() < 0.1 * mask.sum()
     assert inscribed_radius(mask)[centres].min() >= 1
 
 

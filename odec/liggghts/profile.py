@@ -65,7 +65,7 @@ class LiggghtsProfile:
         if self._version is None:
             # LIGGGHTS prints its version and then reads the (empty) input.
             proc = subprocess.run(
-                [self.binary, "-log", "none"], input="", capture_output=True, text=True, timeout=60
+                [self.binary, "-log", "none"], input="", capture_output=True, text=True, errors="replace", timeout=60
             )
             lines = [l for l in proc.stdout.splitlines() if l.startswith("LIGGGHTS")]
             self._version = lines[0].strip() if lines else proc.stdout.strip().splitlines()[0]
@@ -92,7 +92,8 @@ class LiggghtsProfile:
                 command = ["stdbuf", "-oL", "-eL"] + command
             proc = subprocess.Popen(
                 command, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                stdin=subprocess.DEVNULL, text=True, bufsize=1, env=env, start_new_session=True,
+                stdin=subprocess.DEVNULL, text=True, encoding="utf-8", errors="replace", bufsize=1, env=env,
+                start_new_session=True,
             )
             timer = None
             if timeout:
