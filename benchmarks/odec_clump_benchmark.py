@@ -73,10 +73,17 @@ def install_peer():
     if proc.returncode != 0:
         print(f"peer: could not install multisphere ({proc.stderr.strip().splitlines()[-1:]}); skipped")
         return None
-    sys.path.insert(0, str(target))
-    import multisphere
+    # The package's __init__ imports its pyvista viewer; load just the reconstruction modules as a package shell.
+    import importlib
+    import types
 
-    return multisphere
+    package = types.ModuleType("multisphere")
+    package.__path__ = [str(target / "multisphere")]
+    sys.modules["multisphere"] = package
+    datatypes = importlib.import_module("multisphere.multisphere_datatypes")
+    reconstruction = importlib.import_module("multisphere.multisphere_reconstruction")
+    return types.SimpleNamespace(VoxelGrid=datatypes.VoxelGrid,
+                                 multisphere_from_voxels=reconstruction.multisphere_from_voxels)
 
 
 def peer_clump(mss, mask, target):

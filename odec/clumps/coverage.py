@@ -49,7 +49,7 @@ class ClumpResult:
 
 
 class _Balls:
-    """Lattice offsets within a radius, cached by integer half-width; exact point counts of lattice balls."""
+    """Lattice balls, cached: exact point counts by radius, and boolean ball masks by (half-width, radius)."""
 
     def __init__(self, ndim, max_radius):
         self.ndim = ndim
@@ -58,10 +58,11 @@ class _Balls:
         grids = np.meshgrid(*([axis] * ndim), indexing="ij")
         self.sorted_d2 = np.sort(sum(g.astype(np.int64) ** 2 for g in grids).ravel())
         self._d2 = {}
+        self._masks = {}
 
     def count(self, radius):
-        """Number of lattice points strictly within ``radius`` of a lattice point."""
-        return int(np.searchsorted(self.sorted_d2, _r2(radius), side="left"))
+        """Number of lattice points strictly within ``radius`` of a lattice point (arrays of radii too)."""
+        return np.searchsorted(self.sorted_d2, _r2(np.asarray(radius, dtype=float)), side="left")
 
     def d2(self, half):
         if half not in self._d2:
@@ -69,6 +70,14 @@ class _Balls:
             grids = np.meshgrid(*([axis] * self.ndim), indexing="ij")
             self._d2[half] = sum(g.astype(np.int64) ** 2 for g in grids)
         return self._d2[half]
+
+    def mask(self, half, radius):
+        """Lattice points strictly within ``radius`` of the centre of a (2 half + 1)^ndim box."""
+        key = (half, radius)
+        found = self._masks.get(key)
+        if found is None:
+            found = self._masks[key] = self.d2(half) < _r2(radius)
+        return found
 
 
 def _r2(radius):
@@ -84,16 +93,9 @@ def _ball_slices(centre, radius, shape):
     return half, inner, local
 
 
-def _gain(uncovered, balls, centre, radius):
-    half, inner, local = _ball_slices(centre, radius, uncovered.shape)
-    inside = balls.d2(half)[local] < _r2(radius)
-    return int(np.count_nonzero(uncovered[inner] & inside))
-
-
 def _cover(uncovered, balls, centre, radius):
     half, inner, local = _ball_slices(centre, radius, uncovered.shape)
-    inside = balls.d2(half)[local] < _r2(radius)
-    uncovered[inner] &= ~inside
+    uncovered[inner] &= ~balls.mask(half, radius)[local]
 
 
 def clump_candidates(mask, *, method="maximal-balls", min_radius=1.0, radius=None):
@@ -152,8 +154,16 @@ def _greedy(points, radii, balls, state, method):
     Lazy: a heap of upper bounds on each candidate's gain (exact lattice counts while nothing is covered); the top is
     re-evaluated and taken when its exact gain still beats every other bound (ties: lowest index, as the naive).
     """
+    slices = {}
+
+    def gain_of(i):
+        if i not in slices:
+            slices[i] = _ball_slices(tuple(points[i]), radii[i], state.uncovered.shape)
+        half, inner, local = slices[i]
+        return int(np.count_nonzero(state.uncovered[inner] & balls.mask(half, radii[i])[local]))
+
     if method == "lazy":
-        heap = [(-balls.count(r), i) for i, r in enumerate(radii)]
+        heap = list(zip((-balls.count(radii)).tolist(), range(len(radii))))
         heapq.heapify(heap)
     while state.covered < state.goal:
         if state.max_spheres is not None and len(state.radii) >= state.max_spheres:
@@ -162,7 +172,7 @@ def _greedy(points, radii, balls, state, method):
             best = None
             while heap:
                 _, i = heapq.heappop(heap)
-                gain = _gain(state.uncovered, balls, tuple(points[i]), radii[i])
+                gain = gain_of(i)
                 state.evaluations += 1
                 if not heap or (-gain, i) <= heap[0]:
                     best = (gain, i)
@@ -172,7 +182,7 @@ def _greedy(points, radii, balls, state, method):
                 return "candidates exhausted"
             gain, i = best
         else:
-            gains = np.array([_gain(state.uncovered, balls, tuple(p), r) for p, r in zip(points, radii)])
+            gains = np.array([gain_of(k) for k in range(len(radii))])
             state.evaluations += len(gains)
             i = int(np.argmax(gains))  # lowest index among ties
             gain = int(gains[i])

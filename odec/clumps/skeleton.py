@@ -44,8 +44,20 @@ def check_grain_mask(mask, *, name="mask"):
 
 
 def inscribed_radius(mask):
-    """Euclidean distance (pixels/voxels) from every grain point to the nearest background point centre."""
-    return ndimage.distance_transform_edt(mask)
+    """Euclidean distance (pixels/voxels) from every grain point to the nearest background point centre.
+
+    Uses the ``edt`` package when it is installed (ten times faster than SciPy on 3D volumes, but in float32), else
+    SciPy. Squared distances between lattice points are integers, so the result is snapped to sqrt(integer): exact,
+    and the same with either library.
+    """
+    try:
+        import edt
+    except ImportError:
+        distance = ndimage.distance_transform_edt(mask)
+    else:
+        distance = edt.edt(np.ascontiguousarray(mask, dtype=np.uint8), black_border=False, parallel=1)
+    distance = np.asarray(distance, dtype=np.float64)
+    return np.sqrt(np.rint(distance * distance))
 
 
 def _neighbour_offsets(ndim):
