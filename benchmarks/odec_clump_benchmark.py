@@ -130,7 +130,7 @@ def main():
     mss = None if args.no_peer else install_peer()
     print(f"\n== 3D, grains {args.voxels_across} voxels across ==")
     print(f"{'grain':>6} {'array':>15} {'target':>6} | {'odec n':>6} {'cov':>6} {'excess':>7} {'s':>6} | "
-          f"{'peer n':>6} {'cov':>6} {'excess':>7} {'s':>6} | {'time ratio':>10}")
+          f"{'peer n':>6} {'cov':>6} {'excess':>7} {'s':>6} | {'peer/odec':>10}")
     for name, mask in grains(args.grains, args.voxels_across):
         padded = np.pad(mask, 1)
         for target in TARGETS:
@@ -142,8 +142,11 @@ def main():
                 centres, radii, seconds = peer_clump(mss, padded, target)
                 pq = clump_quality(padded, _Result(centres, radii))
                 cov = coverage_of(padded, centres, radii)
+                same = odec_clump(padded, coverage=min(cov, 1.0))
+                sq = clump_quality(padded, same)
                 row += (f" {len(radii):>6} {cov:>6.3f} {pq['excess']:>7.4f} {seconds:>6.2f} | "
-                        f"{seconds / ours.seconds:>10.2f}")
+                        f"{seconds / ours.seconds:>10.2f} | odec at the peer's coverage: {same.n_spheres} spheres, "
+                        f"excess {sq['excess']:.4f}, {same.seconds:.2f} s")
             print(row)
 
     print("\n== 2D: a projection of about 200 x 200 pixels to 98 % ==")

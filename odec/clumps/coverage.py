@@ -101,12 +101,15 @@ def _cover(uncovered, balls, centre, radius):
 def clump_candidates(mask, *, method="maximal-balls", min_radius=1.0, radius=None):
     """Candidate centres (integer index arrays, (n, ndim)) and their inscribed radii (voxels).
 
-    ``method``: ``"maximal-balls"`` (centres of maximal inscribed balls, default), ``"skeleton"`` (scikit-image
-    medial axis / skeleton) or ``"all"`` (every grain point). Candidates below ``min_radius`` voxels are dropped.
+    ``method``: ``"maximal-balls"`` (centres of maximal inscribed balls, default; in 2D joined with the medial axis),
+    ``"skeleton"`` (scikit-image medial axis / skeleton) or ``"all"`` (every grain point). Candidates below ``min_radius`` voxels are dropped.
     """
     radius = inscribed_radius(mask) if radius is None else radius
     if method == "maximal-balls":
         where = maximal_ball_centres(mask, radius)
+        if mask.ndim == 2:
+            # the slack drops the shallow ridges that run into blunt lobes; the 2D medial axis keeps them
+            where = where | library_skeleton(mask)
     elif method == "skeleton":
         where = library_skeleton(mask)
     elif method == "all":
@@ -234,7 +237,10 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
     n_points = int(mask.sum())
     r_eq = (n_points / math.pi) ** 0.5 if mask.ndim == 2 else (3.0 * n_points / (4.0 * math.pi)) ** (1.0 / 3.0)
     min_radius = max(1.0, float(min_radius_ratio) * r_eq)
-    points, radii = clump_candidates(mask, method=candidates, min_radius=min_radius, radius=radius_field)
+    # Boundary points (r < 2) all pass the maximal-ball test; left in the thin set they are taken one point at a time
+    # before the fallback to every grain point can offer bigger gains off the ridge.
+    first_radius = min_radius if candidates == "all" else max(min_radius, 2.0)
+    points, radii = clump_candidates(mask, method=candidates, min_radius=first_radius, radius=radius_field)
     if len(points) == 0:
         raise InputError(f"no candidate sphere of radius >= {min_radius:.3g} voxels; lower min_radius_ratio "
                          f"or use a finer voxel size")
