@@ -47,7 +47,7 @@ def test_gradation_from_d50_cu():
 
 
 def test_input_set_files(daytona):
-    inputs = make_input_set(ShearSettings(grains=100, box_length_mm=2.5, box_width_mm=2.5), daytona)
+    inputs = make_input_set(ShearSettings(grains=150, box_length_mm=2.5, box_width_mm=2.5), daytona)
     names = set(inputs.files)
     assert {"in.shear", "params.in", "contact.in", "particles.in", "lower_box.stl", "upper_box.stl",
             "platen.stl", "clump.multisphere", "parameters.json"} <= names
@@ -79,6 +79,7 @@ def test_same_settings_same_files():
     ({"youngs_modulus_pa": 7e10}, "youngs_modulus_pa"),
     ({"contact_model": "hertz\nrun 1"}, "contact_model"),
     ({"seed": -2}, "seed"),
+    ({"grains": 30, "box_length_mm": 2.0, "box_width_mm": 2.0}, "at least 2 grains of height"),
     ({"density": "2500 $x"}, "density"),
 ])
 def test_bad_settings_refused(kwargs, message):

@@ -14,7 +14,7 @@ from odec.shear.setup import ShearSettings
 
 pytestmark = pytest.mark.liggghts
 
-TINY = dict(grains=60, box_length_mm=2.0, box_width_mm=2.0, shear_displacement_mm=0.06,
+TINY = dict(grains=64, box_length_mm=1.9, box_width_mm=1.9, shear_displacement_mm=0.06,
             gradation=Gradation.from_d50_cu(0.375, 1.2, classes=3), history_rows=60)
 
 
@@ -57,7 +57,7 @@ def test_servo_holds_normal_stress(sphere_series):
     series, _ = sphere_series
     for test in series.tests:
         assert test.summary.sigma_mean_kpa == pytest.approx(test.sigma_kpa, rel=0.05)
-        assert test.final.grains == 60
+        assert test.final.grains == 64
         assert test.consolidated.void_ratio > 0.3
 
 
@@ -94,11 +94,11 @@ def test_failed_run_is_never_read_as_a_result(sphere_series, tmp_path):
 
 def test_daytona_clumps_run_as_multisphere_bodies(tmp_path):
     shape, _ = load_shape("daytona-beach-3d-1")
-    settings = ShearSettings(sigma_kpa=150.0, seed=2, **{**TINY, "grains": 20, "shear_displacement_mm": 0.02})
+    settings = ShearSettings(sigma_kpa=150.0, seed=2, **{**TINY, "shear_displacement_mm": 0.02})
     result = run_shear_test(settings, shape, tmp_path / "daytona")
     atoms = parse_dump_custom(result.run_dir / "final.dump")[-1].data
-    assert atoms["mol"].nunique() == 20 and len(atoms) == 20 * 39
-    assert result.final.grains == 20
+    assert atoms["mol"].nunique() == 64 and len(atoms) == 64 * 39
+    assert result.final.grains == 64
     log = (result.run_dir / "log.liggghts").read_text()
     assert "particletemplate/multisphere" in (result.run_dir / "particles.in").read_text()
     assert "inertia" in log.lower()

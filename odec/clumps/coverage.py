@@ -59,6 +59,7 @@ class _Balls:
         self.sorted_d2 = np.sort(sum(g.astype(np.int64) ** 2 for g in grids).ravel())
         self._d2 = {}
         self._masks = {}
+        self._cached_bytes = 0
 
     def count(self, radius):
         """Number of lattice points strictly within ``radius`` of a lattice point (arrays of radii too)."""
@@ -71,12 +72,19 @@ class _Balls:
             self._d2[half] = sum(g.astype(np.int64) ** 2 for g in grids)
         return self._d2[half]
 
+    CACHE_BYTES = 64 * 2 ** 20  # ball masks kept at most (a 256^3 grain has thousands of distinct radii)
+
     def mask(self, half, radius):
         """Lattice points strictly within ``radius`` of the centre of a (2 half + 1)^ndim box."""
         key = (half, radius)
         found = self._masks.get(key)
         if found is None:
-            found = self._masks[key] = self.d2(half) < _r2(radius)
+            found = self.d2(half) < _r2(radius)
+            if self._cached_bytes + found.nbytes > self.CACHE_BYTES:
+                self._masks.clear()
+                self._cached_bytes = 0
+            self._masks[key] = found
+            self._cached_bytes += found.nbytes
         return found
 
 

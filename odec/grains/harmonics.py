@@ -52,11 +52,18 @@ def sh_radius(coefficients, theta, phi):
     """r(theta, phi) (file units) on arrays of polar angle ``theta`` and azimuth ``phi``."""
     theta, phi = np.broadcast_arrays(np.asarray(theta, float), np.asarray(phi, float))
     degree = max(n for n, _ in coefficients)
-    harmonics = sph_harm_y_all(degree, degree, theta, phi)  # [n, m] with negative m at the end (index m % size)
-    size = harmonics.shape[1]
-    total = np.zeros(theta.shape, dtype=complex)
+    size = 2 * degree + 1
+    table = np.zeros((degree + 1, size), dtype=complex)  # a_nm at [n, m % size], as sph_harm_y_all lays them out
     for (n, m), a in coefficients.items():
-        total += a * harmonics[n, m % size]
+        table[n, m % size] = a
+    flat_t, flat_p = theta.ravel(), phi.ravel()
+    total = np.empty(flat_t.shape, dtype=complex)
+    chunk = max(1, int(64 * 2 ** 20 // (table.size * 16)))  # about 64 MB of harmonics at a time
+    for start in range(0, flat_t.size, chunk):
+        stop = start + chunk
+        harmonics = sph_harm_y_all(degree, degree, flat_t[start:stop], flat_p[start:stop])
+        total[start:stop] = np.tensordot(table, harmonics, axes=2)
+    total = total.reshape(theta.shape)
     return total.real
 
 
@@ -77,10 +84,13 @@ def voxelize_sh(coefficients, *, voxels_across=100, grid=(181, 361)):
     h = d_eq / float(voxels_across)
     half = int(np.ceil(r.max() / h)) + 2
     axis = (np.arange(-half, half + 1)) * h
-    x, y, z = np.meshgrid(axis, axis, axis, indexing="ij")
-    rho = np.sqrt(x * x + y * y + z * z)
-    th = np.arccos(np.clip(z / np.where(rho > 0, rho, 1.0), -1.0, 1.0))
-    ph = np.mod(np.arctan2(y, x), 2.0 * np.pi)
-    surface = RegularGridInterpolator((theta, phi), r)(np.stack([th.ravel(), ph.ravel()], axis=1))
-    mask = (rho.ravel() < surface).reshape(rho.shape)
+    interpolate = RegularGridInterpolator((theta, phi), r)
+    mask = np.zeros((axis.size,) * 3, dtype=bool)
+    y, z = np.meshgrid(axis, axis, indexing="ij")
+    for i, x in enumerate(axis):  # one slab at a time keeps memory at a few slabs
+        rho = np.sqrt(x * x + y * y + z * z)
+        th = np.arccos(np.clip(z / np.where(rho > 0, rho, 1.0), -1.0, 1.0))
+        ph = np.mod(np.arctan2(y, x), 2.0 * np.pi)
+        surface = interpolate(np.stack([th.ravel(), ph.ravel()], axis=1)).reshape(rho.shape)
+        mask[i] = rho < surface
     return mask, h

@@ -23,6 +23,10 @@ from ..validation import number_in_range, positive_integer, positive_number
 from .gradation import Gradation
 
 CONTACT_MODELS = ("hertz", "hooke/stiffness")
+# Servo: platen speed = vservo * g e / (1 + |g e|) for a relative force error e. g = 2 holds sigma within 1 % on
+# Hertz samples; a linear (hooke/stiffness) sample rang at +-25 % with it, and holds its mean with 0.5.
+SERVO_GAIN = {"hertz": 2.0, "hooke/stiffness": 0.5}
+MIN_HEIGHT_GRAINS = 2  # a sample lower than two median grains has no shear plane through grains
 # Grain volume fraction in the insertion region. Random insertion of spheres (checked by their whole volume)
 # jams near 0.38; clumps are checked sphere by sphere, so their bounding spheres may interpenetrate. Measured with
 # 200 grains in a 2.6 mm box: the Daytona Beach clump inserted fully up to 0.45, the Michigan Dune clump up to 0.43
@@ -132,6 +136,16 @@ class ShearSettings:
                 f"box {self.box_length_mm} x {self.box_width_mm} mm is smaller than five median grains "
                 f"(D50 = {d50:.4g} mm); enlarge the box or use smaller grains"
             )
+
+        solid_mm3 = self.grains * float(np.sum(
+            self.gradation.number_fractions(math.pi / 6.0) * math.pi / 6.0 * np.asarray(self.gradation.sizes_mm) ** 3))
+        height = solid_mm3 / (0.6 * self.box_length_mm * self.box_width_mm)
+        if height < MIN_HEIGHT_GRAINS * d50:
+            needed = int(math.ceil(self.grains * MIN_HEIGHT_GRAINS * d50 / height))
+            raise InputError(
+                f"{self.grains} grains fill the {self.box_length_mm} x {self.box_width_mm} mm box only about "
+                f"{height:.3g} mm high ({height / d50:.2g} median grains); a shear test needs at least "
+                f"{MIN_HEIGHT_GRAINS} grains of height: use about {needed} grains or a smaller box")
 
     @property
     def shear_mm(self):
@@ -277,7 +291,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "settle_steps": int(1.5 * math.sqrt(2.0 * d.fill_height_m / PREP_GRAVITY) / d.timestep_s) + 100,
         "platen_gap": shape.radii.max() * d_max + 0.05 * d50, "approach_chunk": 200,
         "approach_max_chunks": int(2.0 * (zplaten0 - zbot) / (APPROACH_SPEED * d.timestep_s) / 200) + 10,
-        "vservo": vservo, "servo_gain": 2.0, "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
+        "vservo": vservo, "servo_gain": SERVO_GAIN[settings.contact_model], "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
         "nhist": d.history_every, "nthermo": max(100, d.shear_steps // 100),
         "cons_chunk": cons_chunk, "cons_max_chunks": max(10, cons_budget_steps // cons_chunk),
         "force_tol": 0.02, "ke_tol": 1e-4,
