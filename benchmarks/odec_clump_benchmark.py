@@ -14,7 +14,6 @@ Ratios are measured in the same run; the machine is shared, so read them, not th
 """
 
 import argparse
-import json
 import subprocess
 import sys
 import tempfile

@@ -5,11 +5,6 @@ import re
 
 from .errors import InputError
 
-# Characters that could change the meaning of a LIGGGHTS input line: variable substitution ($),
-# comments (#), quotes, ampersand continuation, and every control character (newlines included).
-_UNSAFE_TEXT = re.compile(r'[\x00-\x1f\x7f$#"\'&;`]')
-
-
 def positive_number(name, value, *, allow_zero=False):
     """Return ``value`` as a float, or raise InputError naming ``name`` if it is not finite and > 0."""
     try:
@@ -56,13 +51,4 @@ def no_control_characters(name, value):
     bad = _CONTROL.search(text)
     if bad:
         raise InputError(f"{name} holds a control character {bad.group()!r}: {text!r}")
-    return text
-
-
-def safe_text(name, value):
-    """Return ``value`` if it holds no control character nor anything LIGGGHTS would interpret."""
-    text = str(value)
-    bad = _UNSAFE_TEXT.search(text)
-    if bad:
-        raise InputError(f"{name} holds a forbidden character {bad.group()!r}: {text!r}")
     return text

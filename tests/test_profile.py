@@ -1,6 +1,5 @@
 """The LIGGGHTS profile: finding the binary and judging runs. Real runs of the real binary, tiny ones."""
 
-import os
 import signal
 import subprocess
 import time

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from ..atomic import write_text_atomic
 from .coverage import _ball_slices
 from .io import format_multisphere
 from .mass import density_scaling_properties, union_mass_properties
@@ -144,13 +145,6 @@ def vtk_text(report):
     return "\n".join(lines) + "\n"
 
 
-def _atomic_write(path, text):
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def write_clump_files(report, mask, out_prefix):
     """Write OUT.multisphere, OUT.json, OUT.csv, OUT.vtk and OUT.png; return their paths."""
     out = Path(out_prefix)
@@ -160,20 +154,20 @@ def write_clump_files(report, mask, out_prefix):
     c3 = centres if centres.shape[1] == 3 else np.c_[centres, np.zeros(len(centres))]
     paths = {}
     paths["multisphere"] = out.with_name(out.name + ".multisphere")
-    _atomic_write(paths["multisphere"], format_multisphere(
+    write_text_atomic(paths["multisphere"], format_multisphere(
         c3, radii, comment=f"odec clump: {report['n_spheres']} spheres, coverage {report['coverage']:.4f}, mm, "
                            f"centred on the centre of mass"))
     if report["dimension"] == 3:
         report = dict(report, liggghts_template=template_line(report, paths["multisphere"].name))
     paths["json"] = out.with_name(out.name + ".json")
-    _atomic_write(paths["json"], json.dumps(report, indent=2) + "\n")
+    write_text_atomic(paths["json"], json.dumps(report, indent=2) + "\n")
     paths["csv"] = out.with_name(out.name + ".csv")
     rows = ["sphere,x_mm,y_mm,z_mm,r_mm,coverage_after"] + [
         f"{k + 1},{x:.10g},{y:.10g},{z:.10g},{r:.10g},{cov:.6f}"
         for k, ((x, y, z), r, cov) in enumerate(zip(c3, radii, report["coverage_curve"]))]
-    _atomic_write(paths["csv"], "\n".join(rows) + "\n")
+    write_text_atomic(paths["csv"], "\n".join(rows) + "\n")
     paths["vtk"] = out.with_name(out.name + ".vtk")
-    _atomic_write(paths["vtk"], vtk_text(report))
+    write_text_atomic(paths["vtk"], vtk_text(report))
     paths["png"] = out.with_name(out.name + ".png")
     _plot(report, mask, paths["png"])
     return paths

@@ -54,7 +54,7 @@ def parse_log_thermo(source):
     for number, line in enumerate(text.splitlines(), start=1):
         fields = line.split()
         if fields[:1] == ["Step"]:
-            header, rows, start = fields, [], number
+            header, rows = fields, []
             continue
         if header is None:
             continue

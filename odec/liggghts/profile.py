@@ -5,7 +5,6 @@ LIGGGHTS exits 0 when it is interrupted (it writes ``restart_forced_liggghts_<st
 proves nothing.
 """
 
-import json
 import os
 import re
 import shutil
@@ -17,6 +16,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..atomic import update_json_atomic
 from ..errors import LiggghtsNotFoundError, LiggghtsRunError
 
 SENTINEL = "ODEC_RUN_COMPLETE"
@@ -178,27 +178,7 @@ def judge_run(run_dir, *, returncode, killed_by=None):
 
 
 def _update_run_json(run_dir, **fields):
-    """Merge ``fields`` into ``run_dir/run.json``, written atomically."""
-    path = Path(run_dir) / "run.json"
-    data = json.loads(path.read_text()) if path.exists() else {}
-    data.update(fields)
-    write_json_atomic(path, data)
-
-
-def write_json_atomic(path, data):
-    """Write JSON to ``path`` through a temporary file and a rename, so no reader sees half a file."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=_json_default) + "\n")
-    os.replace(tmp, path)
-
-
-def _json_default(value):
-    if hasattr(value, "tolist"):
-        return value.tolist()
-    if isinstance(value, Path):
-        return str(value)
-    raise TypeError(f"cannot write {type(value).__name__} to JSON")
+    update_json_atomic(Path(run_dir) / "run.json", **fields)
 
 
 class ProgressBoard:

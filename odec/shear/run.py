@@ -4,17 +4,17 @@ import json
 import os
 import re
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from ..clumps.builtin import BUILTIN_CLUMPS, builtin_clump
 from ..clumps.io import read_multisphere
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
 from ..liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_print
-from ..liggghts.profile import LiggghtsProfile, judge_run, write_json_atomic
+from ..atomic import update_json_atomic, write_json_atomic
+from ..liggghts.profile import LiggghtsProfile, judge_run
 from ..validation import no_control_characters
 from . import analysis
 from .setup import GrainShape, make_input_set, run_key
@@ -98,10 +98,7 @@ def run_shear_test(settings, shape, run_dir, *, profile=None, timeout=None, prog
 
 
 def _mark(run_dir, **fields):
-    path = Path(run_dir) / "run.json"
-    data = json.loads(path.read_text()) if path.exists() else {}
-    data.update(fields)
-    write_json_atomic(path, data)
+    update_json_atomic(Path(run_dir) / "run.json", **fields)
 
 
 def read_shear_test(run_dir, shape):
