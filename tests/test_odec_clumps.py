@@ -91,6 +91,22 @@ def test_lazy_equals_naive_on_real_grain_2d(candidates):
     assert lazy.gain_evaluations < naive.gain_evaluations
 
 
+def test_lazy_equals_naive_through_the_every_point_fallback():
+    mask = projection(real_grain(13, 40)[0])
+    lazy = odec_clump(mask, coverage=0.99, candidates="skeleton")  # the medial axis alone cannot reach 99 %
+    naive = odec_clump(mask, coverage=0.99, candidates="skeleton", method="naive")
+    assert lazy.extra["candidate_stages"] == 2 and lazy.reached_target
+    np.testing.assert_array_equal(lazy.centres_vox, naive.centres_vox)
+    np.testing.assert_array_equal(lazy.radii_vox, naive.radii_vox)
+
+
+def test_same_mask_same_clump():
+    mask = projection(real_grain(17, 40)[0])
+    a, b = odec_clump(mask, coverage=0.98), odec_clump(mask, coverage=0.98)
+    np.testing.assert_array_equal(a.centres_vox, b.centres_vox)
+    assert a.candidates == b.candidates
+
+
 @pytest.mark.parametrize("number", [13, 17])
 def test_lazy_equals_naive_on_real_grain_3d(number):
     mask, _ = real_grain(number, 20)

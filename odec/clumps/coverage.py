@@ -159,11 +159,12 @@ class _State:
     curve: list = field(default_factory=list)
 
 
-def _greedy(points, radii, balls, state, method):
+def _greedy(points, radii, balls, state, method, bounds=None):
     """Add spheres from one candidate set until a stop; return the reason.
 
-    Lazy: a heap of upper bounds on each candidate's gain (exact lattice counts while nothing is covered); the top is
-    re-evaluated and taken when its exact gain still beats every other bound (ties: lowest index, as the naive).
+    Lazy: a heap of upper bounds on each candidate's gain (``bounds``, default the lattice count of its ball, exact
+    while nothing is covered); the top is re-evaluated and taken when its exact gain still beats every other bound
+    (ties: lowest index, as the naive).
     """
     slices = {}
 
@@ -174,7 +175,8 @@ def _greedy(points, radii, balls, state, method):
         return int(np.count_nonzero(state.uncovered[inner] & balls.mask(half, radii[i])[local]))
 
     if method == "lazy":
-        heap = list(zip((-balls.count(radii)).tolist(), range(len(radii))))
+        bounds = balls.count(radii) if bounds is None else bounds
+        heap = list(zip((-np.asarray(bounds)).tolist(), range(len(radii))))
         heapq.heapify(heap)
     while state.covered < state.goal:
         if state.max_spheres is not None and len(state.radii) >= state.max_spheres:
@@ -260,7 +262,12 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
     if reason == "candidates exhausted" and candidates != "all":
         # the thin candidate set cannot reach into every corner: finish over every grain point
         points_all, radii_all = clump_candidates(mask, method="all", min_radius=min_radius, radius=radius_field)
-        reason = _greedy(points_all, radii_all, balls, state, method)
+        # Every lattice point closer to p than the nearest uncovered point is covered, so
+        # gain(p) <= count(r_p) - count(min(d_uncovered(p), r_p)); candidates bounded by 0 are dropped.
+        d_uncovered = inscribed_radius(~state.uncovered)[tuple(points_all.T)]
+        bound = balls.count(radii_all) - balls.count(np.minimum(d_uncovered, radii_all))
+        keep = bound > 0
+        reason = _greedy(points_all[keep], radii_all[keep], balls, state, method, bounds=bound[keep])
         stages = 2
     centres = np.array(state.centres, dtype=float).reshape(-1, mask.ndim)
     radii_chosen = np.array(state.radii, dtype=float)

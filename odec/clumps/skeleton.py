@@ -86,7 +86,7 @@ def library_skeleton(mask):
     from skimage.morphology import medial_axis, skeletonize
 
     if mask.ndim == 2:
-        return medial_axis(mask)
+        return medial_axis(mask, rng=0)  # its pixel order is random unless seeded
     return skeletonize(mask).astype(bool)
 
 
