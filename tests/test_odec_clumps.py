@@ -1,5 +1,6 @@
 """Skeletons and ODEC clumps: known shapes, the lazy greedy against the naive one on real grains, bad input."""
 
+import functools
 import json
 from pathlib import Path
 
@@ -25,10 +26,15 @@ def ball(radius, ndim=3, pad=3):
 def real_grain(number, voxels_across):
     if not VCCTL.is_dir():
         pytest.skip(f"real VCCTL grains not found at {VCCTL} (they come with ../shared/data)")
+    mask, h = _voxelised(number, voxels_across)
+    return mask.copy(), h
+
+
+@functools.lru_cache(maxsize=None)
+def _voxelised(number, voxels_across):
     from odec.grains.harmonics import read_anm, voxelize_sh
 
-    mask, h = voxelize_sh(read_anm(VCCTL / f"MA106A-1-fine-anm-{number:05d}.dat"), voxels_across=voxels_across)
-    return mask, h
+    return voxelize_sh(read_anm(VCCTL / f"MA106A-1-fine-anm-{number:05d}.dat"), voxels_across=voxels_across)
 
 
 def projection(mask):

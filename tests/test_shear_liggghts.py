@@ -43,8 +43,10 @@ def test_run_directory_is_self_describing(sphere_series):
     series, _ = sphere_series
     run_dir = series.tests[0].run_dir
     for name in ("in.shear", "params.in", "contact.in", "particles.in", "lower_box.stl", "upper_box.stl",
-                 "platen.stl", "log.liggghts", "screen.txt", "run.json", "shear.txt"):
+                 "platen.stl", "log.liggghts", "screen.txt", "run.json", "shear.txt", "history.csv"):
         assert (run_dir / name).exists(), name
+    history = pd.read_csv(run_dir / "history.csv")
+    assert list(history.columns) == ["step", "shear_displacement_mm", "shear_stress_kpa", "normal_stress_kpa", "dz_mm"]
     record = json.loads((run_dir / "run.json").read_text())
     assert record["status"] == "complete"
     assert record["liggghts_version"].startswith("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8")

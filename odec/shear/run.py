@@ -93,6 +93,8 @@ def run_shear_test(settings, shape, run_dir, *, profile=None, timeout=None, prog
     except LiggghtsRunError as error:
         _mark(run_dir, status="failed", failure=error.reason)
         raise
+    result.history.to_csv(run_dir / ".history.csv.tmp", index=False)
+    os.replace(run_dir / ".history.csv.tmp", run_dir / "history.csv")
     _mark(run_dir, results=result.row())
     return result
 
