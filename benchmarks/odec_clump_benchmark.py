@@ -143,9 +143,21 @@ def main():
                 cov = coverage_of(padded, centres, radii)
                 same = odec_clump(padded, coverage=min(cov, 1.0))
                 sq = clump_quality(padded, same)
+                # the peer's spheres protrude; let odec's protrude as far as keeps its excess within the peer's
+                matched = None
+                for protrusion in (0.25, 0.5, 0.75, 1.0, 1.5, 2.0):
+                    trial = odec_clump(padded, coverage=min(cov, 1.0), protrusion=protrusion)
+                    tq = clump_quality(padded, trial)
+                    if tq["excess"] > pq["excess"]:
+                        break
+                    matched = (protrusion, trial, tq)
                 row += (f" {len(radii):>6} {cov:>6.3f} {pq['excess']:>7.4f} {seconds:>6.2f} | "
                         f"{seconds / ours.seconds:>10.2f} | odec at the peer's coverage: {same.n_spheres} spheres, "
                         f"excess {sq['excess']:.4f}, {same.seconds:.2f} s")
+                if matched:
+                    protrusion, trial, tq = matched
+                    row += (f"; with protrusion {protrusion} voxel (excess {tq['excess']:.4f} <= peer's): "
+                            f"{trial.n_spheres} spheres")
             print(row)
 
     print("\n== 2D: a projection of about 200 x 200 pixels to 98 % ==")

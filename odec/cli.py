@@ -201,7 +201,8 @@ def cmd_clump(args):
     mask, h = load_grain_mask(args.grain, voxel_size_mm=args.voxel_size, voxels_across=args.voxels_across,
                               size_mm=args.size_mm)
     result = odec_clump(mask, coverage=args.coverage, max_spheres=args.max_spheres,
-                        min_radius_ratio=args.min_radius_ratio, candidates=args.candidates)
+                        min_radius_ratio=args.min_radius_ratio, candidates=args.candidates,
+                        protrusion=args.protrusion)
     report = clump_report(mask, result, h, density=args.density)
     paths = write_clump_files(report, mask, args.output)
     word = "discs" if mask.ndim == 2 else "spheres"
@@ -258,6 +259,8 @@ def build_parser():
                    help="voxels across the equivalent diameter when voxelising a .dat grain, default 100")
     p.add_argument("--size-mm", type=float, help="rescale a .dat grain to this equivalent diameter (mm)")
     p.add_argument("--density", type=float, default=2500.0, help="grain density for mass properties (kg/m3)")
+    p.add_argument("--protrusion", type=float, default=0.0,
+                   help="voxels added to each inscribed radius: fewer spheres, more excess (default 0)")
     p.add_argument("--candidates", choices=["maximal-balls", "skeleton", "all"], default="maximal-balls",
                    help="candidate centres, default maximal-balls")
     p.set_defaults(func=cmd_clump)

@@ -106,6 +106,18 @@ def test_lazy_equals_naive_through_the_every_point_fallback():
     np.testing.assert_array_equal(lazy.radii_vox, naive.radii_vox)
 
 
+def test_protrusion_trades_excess_for_fewer_spheres():
+    mask, _ = real_grain(13, 24)
+    inside = odec_clump(mask, coverage=0.9)
+    bigger = odec_clump(mask, coverage=0.9, protrusion=1.0)
+    naive = odec_clump(mask, coverage=0.9, protrusion=1.0, method="naive")
+    np.testing.assert_array_equal(bigger.centres_vox, naive.centres_vox)
+    assert bigger.n_spheres < inside.n_spheres
+    from odec.clumps.report import clump_quality
+
+    assert clump_quality(mask, bigger)["excess"] > clump_quality(mask, inside)["excess"]
+
+
 def test_same_mask_same_clump():
     mask = projection(real_grain(17, 40)[0])
     a, b = odec_clump(mask, coverage=0.98), odec_clump(mask, coverage=0.98)
@@ -201,6 +213,7 @@ def test_two_grains_refused():
 @pytest.mark.parametrize("kwargs, message", [
     ({"coverage": 0}, "coverage"), ({"coverage": 1.5}, "coverage"), ({"coverage": float("nan")}, "coverage"),
     ({"max_spheres": 0}, "budget"), ({"method": "fast"}, "method"), ({"candidates": "x"}, "candidate"),
+    ({"protrusion": -1}, "protrusion"),
 ])
 def test_bad_targets_refused(kwargs, message):
     with pytest.raises(InputError, match=message):

@@ -212,7 +212,7 @@ def _greedy(points, radii, balls, state, method, bounds=None):
 
 
 def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, min_gain_fraction=0.0,
-               candidates="maximal-balls", method="lazy"):
+               candidates="maximal-balls", method="lazy", protrusion=0.0):
     """Cover ``mask`` greedily with inscribed discs/spheres.
 
     Parameters
@@ -233,6 +233,9 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
         over every grain point (``extra["candidate_stages"] == 2``).
     method : {"lazy", "naive"}
         Lazy priority queue (default) or the naive greedy that re-evaluates every candidate each step.
+    protrusion : float
+        Voxels added to every inscribed radius (default 0: spheres stay inside the grain). Larger spheres reach
+        further for the same coverage, with fewer spheres and more excess outside the grain.
 
     Returns
     -------
@@ -242,6 +245,9 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
     coverage, max_spheres = _check_target(coverage, max_spheres, min_gain_fraction)
     if method not in ("lazy", "naive"):
         raise InputError(f"method must be 'lazy' or 'naive', got {method!r}")
+    protrusion = float(protrusion)
+    if not (0.0 <= protrusion <= 10.0):
+        raise InputError(f"protrusion must lie in [0, 10] voxels, got {protrusion!r}")
     started = time.perf_counter()
     radius_field = inscribed_radius(mask)
     n_points = int(mask.sum())
@@ -251,10 +257,11 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
     # before the fallback to every grain point can offer bigger gains off the ridge.
     first_radius = min_radius if candidates == "all" else max(min_radius, 2.0)
     points, radii = clump_candidates(mask, method=candidates, min_radius=first_radius, radius=radius_field)
+    radii = radii + protrusion
     if len(points) == 0:
         raise InputError(f"no candidate sphere of radius >= {min_radius:.3g} voxels; lower min_radius_ratio "
                          f"or use a finer voxel size")
-    balls = _Balls(mask.ndim, float(radius_field.max()))
+    balls = _Balls(mask.ndim, float(radius_field.max()) + protrusion)
     state = _State(uncovered=mask.copy(), n_points=n_points, goal=math.ceil(coverage * n_points - 1e-9),
                    max_spheres=max_spheres, min_gain=max(1, int(math.ceil(min_gain_fraction * n_points))))
     reason = _greedy(points, radii, balls, state, method)
@@ -262,6 +269,7 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
     if reason == "candidates exhausted" and candidates != "all":
         # the thin candidate set cannot reach into every corner: finish over every grain point
         points_all, radii_all = clump_candidates(mask, method="all", min_radius=min_radius, radius=radius_field)
+        radii_all = radii_all + protrusion
         # Every lattice point closer to p than the nearest uncovered point is covered, so
         # gain(p) <= count(r_p) - count(min(d_uncovered(p), r_p)); candidates bounded by 0 are dropped.
         d_uncovered = inscribed_radius(~state.uncovered)[tuple(points_all.T)]
@@ -277,5 +285,6 @@ def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, m
         centres_vox=centres, radii_vox=radii_chosen, coverage_curve=curve, grain_points=n_points,
         target=coverage, reached_target=state.covered >= state.goal, stop_reason=reason, seconds=seconds,
         candidates=int(len(points)), gain_evaluations=state.evaluations,
-        extra={"min_radius_vox": min_radius, "equivalent_radius_vox": r_eq, "candidate_stages": stages},
+        extra={"min_radius_vox": min_radius, "equivalent_radius_vox": r_eq, "candidate_stages": stages,
+               "protrusion_vox": protrusion},
     )
