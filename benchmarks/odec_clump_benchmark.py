@@ -108,14 +108,30 @@ print(mask.shape, r.n_spheres, round(t, 2), resource.getrusage(resource.RUSAGE_S
     return out.stdout.strip() or out.stderr.strip().splitlines()[-1]
 
 
+def section_2d(args):
+    from skimage.transform import resize
+
+    print("\n== 2D: projections resized to 200 x 200 pixels, to 98 % ==")
+    for name, mask in grains(min(args.grains, 3), 60):
+        projection = mask.any(axis=2)
+        projection = projection[projection.any(1)][:, projection.any(0)]
+        image = np.pad(resize(projection.astype(float), (196, 196), order=1) > 0.5, 2)
+        r = odec_clump(image, coverage=0.98)
+        print(f"grain {name}: {image.shape}, {r.n_spheres} discs, coverage {r.coverage:.3f}, "
+              f"{1000 * r.seconds:.0f} ms (target 50 ms), candidate stages {r.extra['candidate_stages']}")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--grains", type=int, default=4)
     parser.add_argument("--voxels-across", type=int, default=60)
     parser.add_argument("--no-peer", action="store_true")
     parser.add_argument("--no-memory", action="store_true")
+    parser.add_argument("--only-2d", action="store_true", help="just the 2D section")
     args = parser.parse_args()
 
+    if args.only_2d:
+        return section_2d(args)
     print("== lazy vs naive greedy (same spheres?), grains 20 voxels across, 90 % ==")
     for name, mask in grains(args.grains, 20):
         lazy = odec_clump(mask, coverage=0.9)
@@ -160,12 +176,7 @@ def main():
                             f"{trial.n_spheres} spheres")
             print(row)
 
-    print("\n== 2D: a projection of about 200 x 200 pixels to 98 % ==")
-    for name, mask in grains(min(args.grains, 2), 150):
-        image = np.pad(mask.any(axis=2), 1)
-        r = odec_clump(image, coverage=0.98)
-        print(f"grain {name}: {image.shape}, {r.n_spheres} discs, coverage {r.coverage:.3f}, "
-              f"{1000 * r.seconds:.0f} ms (target 50 ms)")
+    section_2d(args)
 
     if not args.no_memory:
         print("\n== memory at about 256^3 (child process: shape, spheres, seconds, peak RSS MB) ==")

@@ -109,15 +109,12 @@ def _cover(uncovered, balls, centre, radius):
 def clump_candidates(mask, *, method="maximal-balls", min_radius=1.0, radius=None):
     """Candidate centres (integer index arrays, (n, ndim)) and their inscribed radii (voxels).
 
-    ``method``: ``"maximal-balls"`` (centres of maximal inscribed balls, default; in 2D joined with the medial axis),
+    ``method``: ``"maximal-balls"`` (centres of maximal inscribed balls, default),
     ``"skeleton"`` (scikit-image medial axis / skeleton) or ``"all"`` (every grain point). Candidates below ``min_radius`` voxels are dropped.
     """
     radius = inscribed_radius(mask) if radius is None else radius
     if method == "maximal-balls":
         where = maximal_ball_centres(mask, radius)
-        if mask.ndim == 2:
-            # the slack drops the shallow ridges that run into blunt lobes; the 2D medial axis keeps them
-            where = where | library_skeleton(mask)
     elif method == "skeleton":
         where = library_skeleton(mask)
     elif method == "all":
