@@ -273,7 +273,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     seeds = liggghts_seeds(settings.seed, n_classes + 2)
     sigma = settings.sigma_kpa * 1e3
     d50 = settings.gradation.d50_mm * 1e-3
-    # Servo: saturating speed vservo; force-error gain 2. The platen approaches at ~ vservo, then settles.
+    # Servo: saturating speed vservo, gain SERVO_GAIN on the relative force error; fast enough to follow dilation.
     vservo = max(20.0 * d.shear_velocity_m_s, 0.05)
     cons_chunk = max(200, int(round(0.05 * d50 / (vservo * d.timestep_s))))
     cons_budget_steps = int(10.0 * (zplaten0 - zbot) / (vservo * d.timestep_s))
@@ -282,7 +282,6 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "xlo": -L / 2 - flange_w - margin, "xhi": L / 2 + flange_w + shear + margin,
         "ylo": -W / 2 - flange_w - margin, "yhi": W / 2 + flange_w + margin,
         "zlo": zbot - margin, "zhi": ztop + margin,
-        "box_xlo": -L / 2 - d_max, "box_xhi": L / 2 + shear + d_max, "box_ylo": -W / 2, "box_yhi": W / 2,
         "fill_xlo": -L / 2, "fill_xhi": L / 2, "fill_ylo": -W / 2, "fill_yhi": W / 2,
         "fill_zlo": zbot, "fill_zhi": zfill_hi,
         "skin": SKIN_FRACTION * d50, "dt": d.timestep_s,
@@ -291,7 +290,8 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "settle_steps": int(1.5 * math.sqrt(2.0 * d.fill_height_m / PREP_GRAVITY) / d.timestep_s) + 100,
         "platen_gap": shape.radii.max() * d_max + 0.05 * d50, "approach_chunk": 200,
         "approach_max_chunks": int(2.0 * (zplaten0 - zbot) / (APPROACH_SPEED * d.timestep_s) / 200) + 10,
-        "vservo": vservo, "servo_gain": SERVO_GAIN[settings.contact_model], "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
+        "vservo": vservo, "servo_gain": SERVO_GAIN[settings.contact_model],
+        "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
         "nhist": d.history_every, "nthermo": max(100, d.shear_steps // 100),
         "cons_chunk": cons_chunk, "cons_max_chunks": max(10, cons_budget_steps // cons_chunk),
         "force_tol": 0.02, "ke_tol": 1e-4,
