@@ -113,3 +113,31 @@ def test_sigint_interrupted_run_is_not_a_success(tmp_path):
         proc.wait(timeout=60)
     with pytest.raises(LiggghtsRunError, match="interrupted"):
         judge_run(run_dir, returncode=proc.returncode)
+
+
+def test_interrupt_all_runs_stops_a_run_as_interrupted(tmp_path):
+    import threading
+
+    from odec.liggghts.profile import interrupt_all_runs
+
+    run_dir = _script(tmp_path, f'run 500000000\nprint "{SENTINEL} lost=0"\n')
+    errors = []
+    worker = threading.Thread(target=lambda: _capture(errors, LiggghtsProfile().run, run_dir, "in.test"))
+    worker.start()
+    for _ in range(100):
+        time.sleep(0.1)
+        if (run_dir / "screen.txt").exists() and "Step" in (run_dir / "screen.txt").read_text():
+            break
+    assert interrupt_all_runs() == 1
+    worker.join(timeout=30)
+    assert len(errors) == 1 and "interrupted" in str(errors[0])
+    import json
+
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "failed"
+
+
+def _capture(errors, func, *args):
+    try:
+        func(*args)
+    except LiggghtsRunError as error:
+        errors.append(error)

@@ -95,6 +95,8 @@ class LiggghtsProfile:
                 stdin=subprocess.DEVNULL, text=True, encoding="utf-8", errors="replace", bufsize=1, env=env,
                 start_new_session=True,
             )
+            with _RUNNING_LOCK:
+                _RUNNING[proc.pid] = proc
             timer = None
             if timeout:
                 def _expire():
@@ -121,6 +123,11 @@ class LiggghtsProfile:
             finally:
                 if timer is not None:
                     timer.cancel()
+                with _RUNNING_LOCK:
+                    _RUNNING.pop(proc.pid, None)
+                    if proc.pid in _INTERRUPTED:
+                        _INTERRUPTED.discard(proc.pid)
+                        killed_by = killed_by or "interrupted"
         seconds = time.monotonic() - started
         try:
             outcome = judge_run(run_dir, returncode=proc.returncode, killed_by=killed_by)
@@ -131,6 +138,21 @@ class LiggghtsProfile:
             raise
         _update_run_json(run_dir, status="complete", seconds=seconds, last_step=last_step, failure=None)
         return RunOutcome(run_dir=run_dir, seconds=seconds, sentinel_fields=outcome, steps=last_step)
+
+
+_RUNNING = {}  # pid -> Popen of every LIGGGHTS process this Python process is running
+_INTERRUPTED = set()
+_RUNNING_LOCK = threading.Lock()
+
+
+def interrupt_all_runs():
+    """Stop every LIGGGHTS run in progress (e.g. on Ctrl-C); each of them then fails as "interrupted"."""
+    with _RUNNING_LOCK:
+        procs = list(_RUNNING.values())
+        _INTERRUPTED.update(p.pid for p in procs)
+    for proc in procs:
+        _terminate(proc)
+    return len(procs)
 
 
 def _terminate(proc):
@@ -220,7 +242,7 @@ class ProgressBoard:
         running = ", ".join(
             f"{label} {min(99.0, 100.0 * step / total):.0f}%" if total else f"{label} step {step}"
             for label, (step, total) in sorted(self.state.items()))
-        line = f"runs done {self.done}/{self.total_runs}" + (f"; running: {running}" if running else "")
+        line = f"runs finished {self.done}/{self.total_runs}" + (f"; running: {running}" if running else "")
         if self.tty:
             self.stream.write("\r" + line[:200].ljust(120))
             if self.done == self.total_runs:

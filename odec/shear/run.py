@@ -14,7 +14,7 @@ from ..clumps.io import read_multisphere
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
 from ..liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_print
 from ..atomic import update_json_atomic, write_json_atomic
-from ..liggghts.profile import LiggghtsProfile, judge_run
+from ..liggghts.profile import LiggghtsProfile, interrupt_all_runs, judge_run
 from ..validation import no_control_characters
 from . import analysis
 from .setup import GrainShape, make_input_set, run_key
@@ -201,11 +201,19 @@ def run_shear_jobs(jobs, *, workers=None, profile=None, timeout=None, progress=N
     with ThreadPoolExecutor(max_workers=workers) as pool:
         futures = [pool.submit(one, job) for job in jobs]
         results, errors = [], []
-        for f in futures:
-            try:
-                results.append(f.result())
-            except OdecError as error:
-                errors.append(error)
+        try:
+            for f in futures:
+                try:
+                    results.append(f.result())
+                except OdecError as error:
+                    errors.append(error)
+        except KeyboardInterrupt:
+            # Ctrl-C reaches only this thread (LIGGGHTS runs in its own session): stop the queued jobs and the
+            # running binaries; their run directories are marked failed, "interrupted".
+            for f in futures:
+                f.cancel()
+            interrupt_all_runs()
+            raise
     if errors:
         raise errors[0]
     return results
