@@ -185,8 +185,20 @@ def _plot(report, mask, path):
     centres = np.asarray(report["centres_mm"]) + com
     radii = np.asarray(report["radii_mm"])
     views = [(0, 1)] if mask.ndim == 2 else [(1, 2), (0, 2), (0, 1)]
-    fig, axes = plt.subplots(1, len(views), figsize=(4.5 * len(views), 4.5), squeeze=False)
-    for ax, (a, b) in zip(axes[0], views):
+    panels = len(views) + (1 if mask.ndim == 3 else 0)
+    fig = plt.figure(figsize=(4.5 * panels, 4.5))
+    if mask.ndim == 3:  # a shaded 3D render of the spheres
+        ax3 = fig.add_subplot(1, panels, 1, projection="3d")
+        u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 14), np.linspace(0, np.pi, 8))
+        for c, r in zip(centres, radii):
+            ax3.plot_surface(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v),
+                             c[2] + r * np.cos(v), color="tab:orange", linewidth=0, shade=True, alpha=0.9)
+        span = (centres + radii[:, None]).max(axis=0) - (centres - radii[:, None]).min(axis=0)
+        ax3.set_box_aspect(span)
+        ax3.set(xlabel="axis 0 (mm)", ylabel="axis 1 (mm)", zlabel="axis 2 (mm)")
+    first = 2 if mask.ndim == 3 else 1
+    for k, (a, b) in enumerate(views):
+        ax = fig.add_subplot(1, panels, first + k)
         image = mask if mask.ndim == 2 else mask.any(axis=3 - a - b)
         ax.imshow(image.T, origin="lower", cmap="Greys", alpha=0.35,
                   extent=(-0.5 * h, (image.shape[0] - 0.5) * h, -0.5 * h, (image.shape[1] - 0.5) * h))
