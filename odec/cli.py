@@ -287,6 +287,9 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("odec: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # output piped into e.g. head, which stopped reading
+        sys.stdout = open(os.devnull, "w")
+        return 0
 
 
 if __name__ == "__main__":
