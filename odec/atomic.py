@@ -13,6 +13,19 @@ def write_text_atomic(path, text):
     os.replace(tmp, path)
 
 
+def save_figure_atomic(fig, path, *, dpi=110):
+    """Save a matplotlib figure as PNG at ``path`` atomically, then close it."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
+    fig.tight_layout()
+    fig.savefig(tmp, dpi=dpi)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
 def _json_default(value):
     if hasattr(value, "tolist"):
         return value.tolist()

@@ -1,7 +1,6 @@
 """The ``odec`` command: one subcommand per capability, each a thin wrapper of the Python API."""
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
@@ -106,6 +105,7 @@ def _print_series(name, series):
 
 def cmd_demo(args):
     """The README's main job: spheres against the Daytona Beach clump of table 7.8, beside table 7.3."""
+    from .atomic import write_json_atomic
     from .shear.run import finish_series, load_shape, run_shear_jobs, series_jobs
 
     settings = _settings(args)
@@ -119,11 +119,13 @@ def cmd_demo(args):
     print(f"odec demo: {settings.grains} grains per test in a {settings.box_length_mm} x {settings.box_width_mm} mm "
           f"box, sigma {args.sigma_kpa} kPa, {len(args.sigma_kpa) * len(materials)} LIGGGHTS runs "
           f"(clumps first, {args.workers or os.cpu_count()} at once)", flush=True)
-    ordered = [job for label, _ in ((m[1], None) for m in materials) for job in jobs[label]]
+    ordered = [job for label_jobs in jobs.values() for job in label_jobs]  # clumps first: they take longest
     results = run_shear_jobs(ordered, workers=args.workers, timeout=args.timeout, progress=_progress(len(ordered)))
     envelopes = {}
-    for label, label_jobs in jobs.items():
-        mine = [r for r in results if any(r.run_dir == Path(j.run_dir) for j in label_jobs)]
+    start = 0
+    for label, label_jobs in jobs.items():  # results come back in job order
+        mine = results[start:start + len(label_jobs)]
+        start += len(label_jobs)
         series = finish_series(mine, out / label_jobs[0].shape.name)
         _print_series(label, series)
         envelopes[label] = series.envelope
@@ -138,8 +140,7 @@ def cmd_demo(args):
         env = envelopes[material]
         print(f"{material:<20} {env.phi_peak_deg:>12.1f}° {env.phi_residual_deg:>14.1f}° {das2d:>6}° "
               f"{das3d:>11}° {experiment:>10}°")
-    summary = {k: v.as_dict() for k, v in envelopes.items()}
-    (out / "comparison.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_json_atomic(out / "comparison.json", {k: v.as_dict() for k, v in envelopes.items()})
     print(f"\nresults, envelopes and plots under {out}/")
     return 0
 

@@ -8,13 +8,12 @@ mass) against them.
 
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
-from ..atomic import write_text_atomic
+from ..atomic import save_figure_atomic, write_text_atomic
 from .coverage import _ball_slices
 from .io import format_multisphere
 from .mass import density_scaling_properties, union_mass_properties
@@ -208,8 +207,4 @@ def _plot(report, mask, path):
         ax.set(xlabel=f"axis {a} (mm)", ylabel=f"axis {b} (mm)")
     fig.suptitle(f"{report['n_spheres']} {'discs' if mask.ndim == 2 else 'spheres'}, coverage "
                  f"{100 * report['coverage']:.1f} %")
-    fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    os.replace(tmp, path)
+    save_figure_atomic(fig, path, dpi=100)

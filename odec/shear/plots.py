@@ -8,6 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..atomic import save_figure_atomic  # noqa: E402
+
 
 def plot_series(series, out_dir, *, label=None):
     """Write ``shear_stress.png``, ``dilation.png`` and ``envelope.png`` into ``out_dir``; return their paths."""
@@ -18,7 +20,7 @@ def plot_series(series, out_dir, *, label=None):
         ax.plot(t.history["shear_displacement_mm"], t.history["shear_stress_kpa"], label=f"σ = {t.sigma_kpa:g} kPa")
     ax.set(xlabel="shear displacement (mm)", ylabel="shear stress (kPa)", title=label or "shear stress")
     ax.legend()
-    paths.append(_save(fig, out_dir / "shear_stress.png"))
+    paths.append(save_figure_atomic(fig, out_dir / "shear_stress.png"))
 
     fig, ax = plt.subplots(figsize=(6, 4))
     for t in series.tests:
@@ -27,7 +29,7 @@ def plot_series(series, out_dir, *, label=None):
     ax.set(xlabel="shear displacement (mm)", ylabel="vertical displacement (µm, + = dilation)",
            title=label or "dilation")
     ax.legend()
-    paths.append(_save(fig, out_dir / "dilation.png"))
+    paths.append(save_figure_atomic(fig, out_dir / "dilation.png"))
 
     env = series.envelope
     sigma = np.array([t.sigma_kpa for t in series.tests])
@@ -44,14 +46,5 @@ def plot_series(series, out_dir, *, label=None):
     ax.set(xlabel="normal stress (kPa)", ylabel="shear stress (kPa)", title=label or "friction envelope",
            xlim=(0, None), ylim=(0, None))
     ax.legend()
-    paths.append(_save(fig, out_dir / "envelope.png"))
+    paths.append(save_figure_atomic(fig, out_dir / "envelope.png"))
     return paths
-
-
-def _save(fig, path):
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.tight_layout()
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
-    return path

@@ -13,7 +13,7 @@ from ..clumps.builtin import BUILTIN_CLUMPS, builtin_clump
 from ..clumps.io import read_multisphere
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
 from ..liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_print
-from ..atomic import update_json_atomic, write_json_atomic
+from ..atomic import update_json_atomic, write_json_atomic, write_text_atomic
 from ..liggghts.profile import LiggghtsProfile, interrupt_all_runs, judge_run
 from ..validation import no_control_characters
 from . import analysis
@@ -93,8 +93,7 @@ def run_shear_test(settings, shape, run_dir, *, profile=None, timeout=None, prog
     except LiggghtsRunError as error:
         _mark(run_dir, status="failed", failure=error.reason)
         raise
-    result.history.to_csv(run_dir / ".history.csv.tmp", index=False)
-    os.replace(run_dir / ".history.csv.tmp", run_dir / "history.csv")
+    write_text_atomic(run_dir / "history.csv", result.history.to_csv(index=False))
     _mark(run_dir, results=result.row())
     return result
 
@@ -247,10 +246,7 @@ def finish_series(tests, out_dir):
         [t.summary.tau_residual_kpa for t in tests], [t.summary.dilation_angle_deg for t in tests])
     series = SeriesResult(tests, envelope)
     out_dir = Path(out_dir)
-    table = series.table
-    tmp = out_dir / ".results.csv.tmp"
-    table.to_csv(tmp, index=False)
-    os.replace(tmp, out_dir / "results.csv")
+    write_text_atomic(out_dir / "results.csv", series.table.to_csv(index=False))
     write_json_atomic(out_dir / "envelope.json", envelope.as_dict())
     plot_series(series, out_dir)
     return series
