@@ -116,12 +116,36 @@ def packing_state(atoms, pairs, *, sample_volume_m3, solid_volume_m3):
     )
 
 
-def solid_area(atoms, shape):
-    """Quasi-2D: total grain area (m2) in the plane of the layer, each grain's size from its largest sphere."""
+def grain_members(atoms, shape):
+    """(member index, size m) of every grain of a dump frame.
+
+    A grain's member shape is the one whose sub-sphere radii, sorted and divided by the largest, match its own
+    (same count, least squares); its size is its largest sphere over that shape's largest radius.
+    """
     r = atoms["radius"].to_numpy()
-    biggest = pd.Series(r).groupby(grain_ids(atoms)).max().to_numpy()
-    size = biggest / shape.radii.max()  # area-equivalent diameter of each grain (m)
-    return float(np.sum(shape.area_unit * size ** 2))
+    ids = grain_ids(atoms)
+    members = shape.members
+    if len(members) == 1:
+        biggest = pd.Series(r).groupby(ids).max().to_numpy()
+        return np.zeros(len(biggest), dtype=int), biggest / members[0].radii.max()
+    signatures = [np.sort(m.radii) / m.radii.max() for m in members]
+    index, size = [], []
+    for _, radii in pd.Series(r).groupby(ids):
+        own = np.sort(radii.to_numpy())
+        scores = [np.sum((own / own[-1] - sig) ** 2) if len(sig) == len(own) else np.inf for sig in signatures]
+        best = int(np.argmin(scores))
+        if not np.isfinite(scores[best]):
+            raise ParseError(f"a grain of {len(own)} spheres matches none of the assembly's shapes")
+        index.append(best)
+        size.append(own[-1] / members[best].radii.max())
+    return np.asarray(index), np.asarray(size)
+
+
+def solid_area(atoms, shape):
+    """Quasi-2D: total grain area (m2) in the plane of the layer, each grain's size and shape from its spheres."""
+    index, size = grain_members(atoms, shape)
+    area = np.array([m.area_unit for m in shape.members])[index]
+    return float(np.sum(area * size ** 2))
 
 
 def out_of_plane_displacement(before, after):
@@ -137,9 +161,9 @@ def solid_volume(atoms, shape):
     r = atoms["radius"].to_numpy()
     if shape.is_sphere:
         return float(np.sum(4.0 / 3.0 * np.pi * r ** 3))
-    biggest = pd.Series(r).groupby(grain_ids(atoms)).max().to_numpy()
-    size = biggest / shape.radii.max()  # equivalent diameter of each grain (m)
-    return float(np.sum(shape.volume * size ** 3))
+    index, size = grain_members(atoms, shape)  # equivalent diameter of each grain (m)
+    volume = np.array([m.volume for m in shape.members])[index]
+    return float(np.sum(volume * size ** 3))
 
 
 def escaped_grains(atoms, *, length_m, width_m, zbot_m, zplaten_m, displacement_m):

@@ -118,6 +118,92 @@ class GrainShape:
     def smallest_radius(self):
         return float(self.radii.min())
 
+    @property
+    def members(self):
+        """The distinct grain shapes of an assembly: this one."""
+        return (self,)
+
+    def shares(self, n_classes):
+        """(shapes, size classes) mass share of each shape within each size class."""
+        return np.ones((1, n_classes))
+
+    def fingerprint(self):
+        return {"shape": self.name, "spheres": np.round(np.c_[self.centres, self.radii], 12).tolist()}
+
+
+@dataclass(frozen=True)
+class GrainMixture:
+    """Several grain shapes in one assembly, e.g. clumps drawn from a library sample.
+
+    ``class_shares[i][k]`` is the mass share of shape ``i`` within size class ``k`` of the gradation (each column
+    sums to 1): equal shares draw shapes irrespective of size, a shape confined to its own class draws per size bin.
+    """
+
+    name: str
+    shapes: tuple
+    class_shares: tuple
+    description: str = ""
+
+    def __post_init__(self):
+        if not self.shapes:
+            raise InputError(f"grain mixture {self.name!r} holds no shape")
+        dims = {shape.dimension for shape in self.shapes}
+        if len(dims) != 1:
+            raise InputError(f"grain mixture {self.name!r} mixes 2D and 3D shapes")
+        shares = np.asarray(self.class_shares, dtype=float)
+        if shares.ndim != 2 or shares.shape[0] != len(self.shapes) or np.any(shares < 0) or not np.allclose(
+                shares.sum(axis=0), 1.0):
+            raise InputError(f"grain mixture {self.name!r}: class shares must be (shapes, classes), non-negative, "
+                             f"each class summing to 1")
+
+    @property
+    def members(self):
+        return tuple(self.shapes)
+
+    def shares(self, n_classes):
+        shares = np.asarray(self.class_shares, dtype=float)
+        if shares.shape[1] != n_classes:
+            raise InputError(f"grain mixture {self.name!r} has shares for {shares.shape[1]} size classes; the "
+                             f"gradation has {n_classes}")
+        return shares
+
+    @property
+    def dimension(self):
+        return self.shapes[0].dimension
+
+    @property
+    def is_sphere(self):
+        return False
+
+    @property
+    def centres(self):
+        return np.concatenate([shape.centres for shape in self.shapes])
+
+    @property
+    def radii(self):
+        return np.concatenate([shape.radii for shape in self.shapes])
+
+    @property
+    def volume(self):
+        """Mean volume of the normalised shapes (pi/6 for every 3D shape)."""
+        return float(np.mean([shape.volume for shape in self.shapes]))
+
+    @property
+    def area_unit(self):
+        return float(np.mean([shape.area_unit for shape in self.shapes]))
+
+    @property
+    def bounding_radius(self):
+        return max(shape.bounding_radius for shape in self.shapes)
+
+    @property
+    def smallest_radius(self):
+        return min(shape.smallest_radius for shape in self.shapes)
+
+    def fingerprint(self):
+        return {"mixture": self.name, "shapes": [shape.fingerprint() for shape in self.shapes],
+                "class_shares": np.round(np.asarray(self.class_shares, dtype=float), 12).tolist()}
+
 
 @dataclass(frozen=True)
 class ShearSettings:
@@ -335,8 +421,8 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     ztop = zplaten0 + 0.5 * d_max
     margin = 2.0 * d_max
     reach = 2.0 * shape.bounding_radius * d_max
-    n_classes = len(settings.gradation.sizes_mm)
-    seeds = liggghts_seeds(settings.seed, n_classes + 2)
+    n_templates = len(_templates(settings, shape))
+    seeds = liggghts_seeds(settings.seed, n_templates + 2)
     sigma = settings.sigma_kpa * 1e3
     d50 = settings.gradation.d50_mm * 1e-3
     # Servo: saturating speed vservo, gain SERVO_GAIN on the relative force error; fast enough to follow dilation.
@@ -388,23 +474,29 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         files["planes.stl"] = stl.format_ascii_stl(
             stl.side_planes(params["xlo"], params["xhi"], -W / 2, W / 2, params["zlo"], params["zhi"]), "planes")
     if not shape.is_sphere or two_d:
-        # LIGGGHTS refuses a one-sphere multisphere template: a disc is two coincident spheres (mass and inertia
-        # are given explicitly, so the pair weighs what one sphere does)
-        centres, radii = ((np.repeat(shape.centres, 2, axis=0), np.repeat(shape.radii, 2)) if shape.is_sphere
-                          else (shape.centres, shape.radii))
-        files["clump.multisphere"] = format_multisphere(
-            centres, radii,
-            comment=f"odec: clump {shape.name}, normalised to equivalent diameter 1, centre of mass at origin")
+        for member, file_name in zip(shape.members, _clump_files(shape)):
+            # LIGGGHTS refuses a one-sphere multisphere template: a disc is two coincident spheres (mass and
+            # inertia are given explicitly, so the pair weighs what one sphere does)
+            centres, radii = ((np.repeat(member.centres, 2, axis=0), np.repeat(member.radii, 2)) if member.is_sphere
+                              else (member.centres, member.radii))
+            files[file_name] = format_multisphere(
+                centres, radii,
+                comment=f"odec: clump {member.name}, normalised to equivalent diameter 1, centre of mass at origin")
         if source_clump_text is not None:
             files["clump_source.multisphere"] = source_clump_text
+    templates = _templates(settings, shape)
     parameters = {
         "settings": settings.as_dict(),
         "shape": {"name": shape.name, "spheres_per_grain": int(len(shape.radii)),
-                  "bounding_radius_per_diameter": shape.bounding_radius, "dimension": shape.dimension},
+                  "bounding_radius_per_diameter": shape.bounding_radius, "dimension": shape.dimension,
+                  "members": [{"name": m.name, "spheres": int(len(m.radii)), "file": f}
+                              for m, f in zip(shape.members, _clump_files(shape))],
+                  "templates": [{"member": i, "size_mm": size * 1e3, "mass_fraction": w}
+                                for i, size, w in templates]},
         "layer_width_m": W,
         "derived": asdict(d),
         "liggghts_variables": params,
-        "seeds": {"user_seed": settings.seed, "templates": seeds[:n_classes], "distribution": seeds[n_classes],
+        "seeds": {"user_seed": settings.seed, "templates": seeds[:n_templates], "distribution": seeds[n_templates],
                   "insertion": seeds[-1]},
         "odec_version": __version__,
     }
@@ -471,30 +563,53 @@ def _contact_text(s):
     return "\n".join(lines) + "\n"
 
 
+def _clump_files(shape):
+    """Multisphere file name of each member shape (one shape: ``clump.multisphere``)."""
+    members = shape.members
+    return ["clump.multisphere"] if len(members) == 1 else [f"clump{i + 1}.multisphere" for i in range(len(members))]
+
+
+def _templates(settings, shape):
+    """(member index, size m, mass fraction) of every particle template: each size class times each shape with a
+    share in it."""
+    fractions = settings.gradation.mass_fractions
+    shares = shape.shares(len(fractions))
+    out = []
+    for k, (size, fraction) in enumerate(zip(settings.gradation.sizes_mm, fractions)):
+        for i in range(len(shape.members)):
+            if shares[i, k] > 0:
+                out.append((i, size * 1e-3, float(fraction * shares[i, k])))
+    return out
+
+
 def _particles_text(s, shape, seeds):
-    sizes = np.asarray(s.gradation.sizes_mm) * 1e-3
-    lines = ["# odec: grain templates (one per size class), their mass-fraction distribution, the integrator."]
+    templates = _templates(s, shape)
+    files = _clump_files(shape)
+    lines = ["# odec: grain templates (one per size class and shape), their mass-fraction distribution, the "
+             "integrator."]
     names = []
-    for k, size in enumerate(sizes):
+    rho = _liggghts_number(float(s.density))
+    for k, (i, size, _) in enumerate(templates):
+        member = shape.members[i]
         name = f"pts{k + 1}"
         names.append(name)
-        rho = _liggghts_number(float(s.density))
-        if shape.is_sphere and s.dimension == 3:
+        if member.is_sphere and s.dimension == 3:
             lines.append(f"fix             {name} all particletemplate/sphere {seeds[k]} atom_type 1 "
                          f"density constant {rho} radius constant {_liggghts_number(float(0.5 * size))}")
         else:
-            mass = s.density * shape.volume * size ** 3
-            inertia = s.density * shape.inertia * size ** 5
-            tensor = " ".join(_liggghts_number(float(inertia[i, j])) for i, j in
+            mass = s.density * member.volume * size ** 3
+            inertia = s.density * member.inertia * size ** 5
+            tensor = " ".join(_liggghts_number(float(inertia[a, b])) for a, b in
                               ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))
             lines.append(
                 f"fix             {name} all particletemplate/multisphere {seeds[k]} atom_type 1 density constant "
-                f"{rho} nspheres {max(len(shape.radii), 2)} ntry 100000 spheres file clump.multisphere scale "
+                f"{rho} nspheres {max(len(member.radii), 2)} ntry 100000 spheres file {files[i]} scale "
                 f"{_liggghts_number(float(size))} type {k + 1} mass {_liggghts_number(float(mass))} "
                 f"inertia_tensor {tensor} use_density" + (" fflag on off on tflag off on off" if s.dimension == 2
                                                           else ""))
-    weights = " ".join(f"{n} {_liggghts_number(float(f))}" for n, f in zip(names, s.gradation.mass_fractions))
-    lines.append(f"fix             grains all particledistribution/discrete {seeds[len(sizes)]} {len(sizes)} {weights}")
+    weights = " ".join(f"{n} {_liggghts_number(w)}" for n, (_, _, w) in zip(names, templates))
+    lines.append(f"fix             grains all particledistribution/discrete {seeds[len(templates)]} {len(templates)} "
+                 f"{weights}")
     if shape.is_sphere and s.dimension == 3:
         lines.append("fix             integrate all nve/sphere")
         lines.append("compute         ke_sph all ke")
@@ -510,6 +625,5 @@ def _particles_text(s, shape, seeds):
 
 def run_key(settings, shape):
     """A short hash of everything that defines a run (settings and shape), stable across sessions."""
-    payload = json.dumps({"settings": settings.as_dict(), "shape": shape.name,
-                          "spheres": np.round(np.c_[shape.centres, shape.radii], 12).tolist()}, sort_keys=True)
+    payload = json.dumps({"settings": settings.as_dict(), **shape.fingerprint()}, sort_keys=True)
     return hashlib.sha256(payload.encode()).hexdigest()[:12]
