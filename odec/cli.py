@@ -78,11 +78,35 @@ def _progress(runs):
     return ProgressBoard(runs)
 
 
+def _library_shape(args, settings):
+    """``--sample``: an assembly of the sample's clumps from the shape library -> (settings, shape)."""
+    from dataclasses import replace
+
+    from .library.assembly import draw_assembly
+    from .library.commands import open_library
+    from .shear.gradation import Gradation
+
+    with open_library(args.db, write=False) as library:
+        if args.sample_gradation:
+            row = library.sample(args.sample)
+            if row["d50_mm"] is None or row["cu"] is None:
+                raise OdecError(f"sample {row['name']!r} has no recorded D50 and Cu; give --d50-mm and --cu")
+            settings = replace(settings, gradation=Gradation.from_d50_cu(row["d50_mm"], row["cu"]))
+        assembly = draw_assembly(library, args.sample, len(settings.gradation.sizes_mm), dimension=args.dimension,
+                                 shapes=args.shapes, seed=settings.seed, coverage=args.coverage)
+    print(f"odec shear: {args.sample}: {assembly.note}")
+    return settings, assembly.shape
+
+
 def cmd_shear(args):
     from .shear.run import load_shape, run_shear_series
 
     settings = _settings(args)
-    shape, source = load_shape(args.particles, dimension=args.dimension)
+    if args.sample:
+        settings, shape = _library_shape(args, settings)
+        source = None
+    else:
+        shape, source = load_shape(args.particles, dimension=args.dimension)
     layer = (" in a quasi-2D layer (the layer's width is set by the largest sphere; --box-mm's W is not used)"
              if args.dimension == 2 else "")
     print(f"odec shear: {shape.name}, {settings.grains} grains{layer}, sigma {args.sigma_kpa} kPa -> {args.output}")
@@ -413,9 +437,17 @@ def build_parser():
 
     p = sub.add_parser("shear", help="direct shear tests in LIGGGHTS (3D, or a quasi-2D monolayer) and the "
                                      "friction envelope")
-    p.add_argument("--particles", required=True,
-                   help="'spheres' (3D) / 'discs' (2D), a built-in clump (see 'odec clumps') or a multisphere file "
-                        "'x y z r' (2D: 'x y 0 r')")
+    grains = p.add_mutually_exclusive_group(required=True)
+    grains.add_argument("--particles",
+                        help="'spheres' (3D) / 'discs' (2D), a built-in clump (see 'odec clumps') or a multisphere "
+                             "file 'x y z r' (2D: 'x y 0 r')")
+    grains.add_argument("--sample", help="a shape-library sample (see 'odec library list'): its clumps, drawn at "
+                                         "random (per size class when its grains show a size-shape relationship)")
+    p.add_argument("--shapes", type=int, default=8, help="with --sample: clump shapes per assembly, default 8")
+    p.add_argument("--coverage", type=float, help="with --sample: only clumps made for this coverage target")
+    p.add_argument("--sample-gradation", action="store_true",
+                   help="with --sample: the sample's own D50 and Cu instead of --d50-mm/--cu")
+    p.add_argument("--db", help="with --sample: library file (default $ODEC_LIBRARY or ~/.local/share/odec/...)")
     p.add_argument("--dimension", type=int, choices=[2, 3], default=3,
                    help="3: the 3D box; 2: a monolayer of discs or 2D clumps between frictionless planes, the "
                         "stress being force per unit length over the layer's width (default 3)")
@@ -514,6 +546,10 @@ def build_parser():
     p = sub.add_parser("compare", help="2D against 3D friction angles of 'odec shear' folders, beside table 7.3")
     p.add_argument("folders", nargs="+", help="output folders of 'odec shear' (2D and 3D, any materials)")
     p.set_defaults(func=cmd_compare)
+
+    from .library.commands import add_parser as add_library_parser
+
+    add_library_parser(sub)
 
     p = sub.add_parser("liggghts", help="show the LIGGGHTS binary odec will use and its version")
     p.set_defaults(func=cmd_liggghts)

@@ -2,8 +2,17 @@
 # Installs what odec needs, idempotently and cheaply when already done:
 #   - LIGGGHTS 3.8 from Debian (apt-get install -y liggghts) when /usr/bin/liggghts is missing;
 #   - a virtual environment .venv with odec (editable) and its Python dependencies.
+#   --test: also what the test suite needs beyond odec itself: Debian's chromium (the shape-library site is
+#           opened in a headless browser).
 # Run from anywhere; it works on the repository it lives in. Needs root (or sudo) only for apt-get.
 set -euo pipefail
+for_tests=""
+for arg in "$@"; do
+    case "$arg" in
+        --test) for_tests=1 ;;
+        *) echo "install.sh: unknown option $arg (known: --test)" >&2; exit 2 ;;
+    esac
+done
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo"
 
@@ -17,6 +26,11 @@ apt_install() {
 if [ ! -x /usr/bin/liggghts ] && ! command -v liggghts >/dev/null 2>&1; then
     echo "install.sh: installing LIGGGHTS (apt-get install -y liggghts)" >&2
     apt_install liggghts
+fi
+
+if [ -n "$for_tests" ] && ! command -v chromium >/dev/null 2>&1; then
+    echo "install.sh: installing chromium for the site test (apt-get install -y chromium)" >&2
+    apt_install chromium
 fi
 
 python=""

@@ -150,7 +150,7 @@ def analyse_grain(grain, dimension, settings):
     if dimension == 2:
         from ..descriptors.describe import describe_grain2d
 
-        descriptors = describe_grain2d(grain)
+        descriptors = describe_grain2d(grain).row
     else:
         from ..descriptors.describe3d import describe_grain3d
 
@@ -198,11 +198,10 @@ def add_files(library, sample, paths, settings=None, *, workers=1, progress=None
         if digest in seen:
             raise InputError(f"{str(path)!r} has the same content as {str(seen[digest])!r}: a duplicate grain file")
         seen[digest] = path
-        if sample_id is not None:
-            other = library.source_elsewhere(sample_id, digest)
-            if other is not None:
-                raise InputError(f"{str(path)!r} is already in the library as grains of sample {other!r}; a grain "
-                                 f"belongs to one sample")
+        other = library.source_elsewhere(sample_id if sample_id is not None else -1, digest)
+        if other is not None:
+            raise InputError(f"{str(path)!r} is already in the library as grains of sample {other!r}; a grain "
+                             f"belongs to one sample")
         dimension, grains, skipped = load_file(path, settings)
         if not grains:
             raise InputError(f"{str(path)!r}: no grain found ({len(skipped)} region(s) skipped)")

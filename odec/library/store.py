@@ -206,7 +206,9 @@ class ShapeLibrary:
     def __init__(self, path=None, *, readonly=False):
         self.path = Path(path) if path is not None else default_library_path()
         self.readonly = readonly
-        if readonly:
+        if str(self.path) == ":memory:":  # the built-in data alone, for reading where nothing may be written
+            self.db = sqlite3.connect(":memory:", isolation_level=None)
+        elif readonly:
             if not self.path.exists():
                 raise InputError(f"library {str(self.path)!r} does not exist")
             self.db = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=BUSY_TIMEOUT_S,
@@ -493,17 +495,33 @@ class _Transaction:
         if self.db.in_transaction:  # nested: the outer transaction commits
             self.outer = True
             return self
-        self.db.execute("BEGIN IMMEDIATE")
+        try:
+            self.db.execute("BEGIN IMMEDIATE")
+        except sqlite3.OperationalError as error:
+            _raise_if_readonly(error)
+            raise
         return self
 
     def __exit__(self, exc_type, exc, tb):
         if self.outer:
             return False
         if exc_type is None:
-            self.db.execute("COMMIT")
-        else:
-            self.db.execute("ROLLBACK")
+            try:
+                self.db.execute("COMMIT")
+            except sqlite3.OperationalError as error:
+                self.db.execute("ROLLBACK")
+                _raise_if_readonly(error)
+                raise
+            return False
+        self.db.execute("ROLLBACK")
+        if isinstance(exc, sqlite3.OperationalError):
+            _raise_if_readonly(exc)
         return False
+
+
+def _raise_if_readonly(error):
+    if "readonly" in str(error) or "read-only" in str(error):
+        raise InputError(f"the library is read-only ({error}); nothing was written") from None
 
 
 def _statements(script):
