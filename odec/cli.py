@@ -7,18 +7,13 @@ from pathlib import Path
 
 from . import __version__
 from .errors import OdecError
+from .shear.reference import TABLE_7_3 as REFERENCE_TABLE_7_3
 from .validation import no_control_characters
 
 # The main job is sized to finish in about 10 minutes on 2 cores (the Daytona clumps dominate: 39 spheres each).
 DEMO_GRAINS = 250
 DEMO_BOX_MM = 2.8
 DEMO_SHEAR_MM = None  # the default, 0.15 of the box length
-
-REFERENCE_TABLE_7_3 = (
-    # material, 2-D simulation, 3-D simulation range, experiments (Das, table 7.3)
-    ("Daytona Beach sand", "27.0", "39.1 - 42.9", "37.4"),
-    ("Rounded particles", "17.2", "25.0 - 26.6", "24.4 - 27"),
-)
 
 
 def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
@@ -550,6 +545,10 @@ def build_parser():
     from .library.commands import add_parser as add_library_parser
 
     add_library_parser(sub)
+
+    from .campaigns.commands import add_parser as add_campaign_parser
+
+    add_campaign_parser(sub)
 
     p = sub.add_parser("liggghts", help="show the LIGGGHTS binary odec will use and its version")
     p.set_defaults(func=cmd_liggghts)

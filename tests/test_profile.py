@@ -133,7 +133,7 @@ def test_interrupt_all_runs_stops_a_run_as_interrupted(tmp_path):
     assert len(errors) == 1 and "interrupted" in str(errors[0])
     import json
 
-    assert json.loads((run_dir / "run.json").read_text())["status"] == "failed"
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "interrupted"
 
 
 def _capture(errors, func, *args):

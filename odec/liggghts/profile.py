@@ -90,6 +90,10 @@ class LiggghtsProfile:
             command = [self.binary, "-in", script, "-log", "log.liggghts", "-echo", "none"]
             if shutil.which("stdbuf"):
                 command = ["stdbuf", "-oL", "-eL"] + command
+            if shutil.which("setpriv"):
+                # LIGGGHTS dies with the thread that started it, so a killed odec leaves no orphan run behind
+                # (it runs in its own session, so Ctrl-C and kill -9 of odec would not reach it otherwise)
+                command = ["setpriv", "--pdeathsig", "KILL", "--"] + command
             proc = subprocess.Popen(
                 command, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                 stdin=subprocess.DEVNULL, text=True, encoding="utf-8", errors="replace", bufsize=1, env=env,
@@ -132,7 +136,8 @@ class LiggghtsProfile:
         try:
             outcome = judge_run(run_dir, returncode=proc.returncode, killed_by=killed_by)
         except LiggghtsRunError as error:
-            _update_run_json(run_dir, status="failed", failure=error.reason, seconds=seconds, last_step=last_step)
+            status = "interrupted" if error.reason.startswith(("interrupted", "timed out")) else "failed"
+            _update_run_json(run_dir, status=status, failure=error.reason, seconds=seconds, last_step=last_step)
             if raise_after:
                 raise KeyboardInterrupt from error
             raise
@@ -217,6 +222,7 @@ class ProgressBoard:
         self.interval = 1.0 if self.tty else interval
         self.state = {}
         self.done = 0
+        self.failed = 0
         self._last = 0.0
         self._lock = threading.Lock()
 
@@ -228,10 +234,11 @@ class ProgressBoard:
                 self._show()
         return report
 
-    def finished(self, label):
+    def finished(self, label, *, failed=False):
         with self._lock:
             self.state.pop(label, None)
             self.done += 1
+            self.failed += bool(failed)
             self._show(force=True)
 
     def _show(self, force=False):
@@ -242,7 +249,9 @@ class ProgressBoard:
         running = ", ".join(
             f"{label} {min(99.0, 100.0 * step / total):.0f}%" if total else f"{label} step {step}"
             for label, (step, total) in sorted(self.state.items()))
-        line = f"runs finished {self.done}/{self.total_runs}" + (f"; running: {running}" if running else "")
+        failed = f", {self.failed} failed" if self.failed else ""
+        line = (f"runs finished {self.done}/{self.total_runs}{failed}, {len(self.state)} running"
+                + (f": {running}" if running else ""))
         if self.tty:
             self.stream.write("\r" + line[:200].ljust(120))
             if self.done == self.total_runs:

@@ -1,0 +1,86 @@
+"""``odec campaign run / status / report``."""
+
+import sys
+
+from .runner import DONE
+
+
+def _load(args):
+    from .plan import plan_campaign
+    from .spec import load_campaign
+
+    campaign = load_campaign(args.file, output=args.output)
+    return campaign, plan_campaign(campaign)
+
+
+def cmd_run(args):
+    from .runner import run_campaign
+
+    campaign, runs = _load(args)
+    try:
+        states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor)
+    except KeyboardInterrupt:
+        return 130
+    return _summary(campaign, states)
+
+
+def _summary(campaign, states):
+    counts = {}
+    for state in states:
+        counts[state.status] = counts.get(state.status, 0) + 1
+    text = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
+    print(f"campaign {campaign.name}: {text}; results in {campaign.output / 'results.csv'}")
+    for state in states:
+        if state.status != DONE:
+            print(f"  {state.run.label} ({state.run.key}): {state.status}" + (f": {state.reason}" if state.reason
+                                                                               else ""))
+    return 0 if all(s.status == DONE for s in states) else 1
+
+
+def cmd_status(args):
+    from .runner import survey, write_results
+
+    campaign, runs = _load(args)
+    states = survey(campaign, runs)
+    if (campaign.output / "runs").exists():
+        write_results(campaign, states)
+    for state in states:
+        extra = ""
+        if state.status == DONE:
+            extra = f"tau_peak {state.result.summary.tau_peak_kpa:.1f} kPa"
+        elif state.reason:
+            extra = state.reason
+        print(f"{state.run.label:<40} {state.run.key}  {state.status:<11} {extra}")
+    return _summary(campaign, states)
+
+
+def cmd_report(args):
+    from .report import write_report
+    from .runner import survey
+
+    campaign, runs = _load(args)
+    states = survey(campaign, runs)
+    paths = write_report(campaign, states)
+    for path in paths:
+        print(f"wrote {path}")
+    missing = sum(s.status != DONE for s in states)
+    if missing:
+        print(f"note: {missing} of {len(states)} runs are not done; the report covers the finished ones",
+              file=sys.stderr)
+    return 0
+
+
+def add_parser(sub):
+    p = sub.add_parser("campaign", help="shear-test campaigns declared in a TOML file: run, status, report")
+    actions = p.add_subparsers(dest="campaign_command", metavar="ACTION")
+    for name, func, text in (("run", cmd_run, "run every run not yet done (in parallel; resumable)"),
+                             ("status", cmd_status, "state of every run; exit 0 only when all are done"),
+                             ("report", cmd_report, "Markdown and HTML report with plots, beside tables 7.1-7.3")):
+        q = actions.add_parser(name, help=text)
+        q.add_argument("file", help="campaign file (TOML), e.g. workflows/quick.toml")
+        q.add_argument("--output", help="campaign folder (default: the file's [campaign].output)")
+        if name == "run":
+            q.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: the file's, else cores)")
+            q.add_argument("--executor", choices=["local", "slurm"], help="override the file's executor")
+        q.set_defaults(func=func)
+    return p

@@ -1,0 +1,112 @@
+"""From a campaign to its runs: one per material, dimension, normal stress and assembly, each keyed by a hash of its
+canonical parameters (every setting and the grain shapes' spheres; floats written by ``repr``), so editing the
+campaign changes the keys of exactly the runs it changes."""
+
+from dataclasses import dataclass
+
+from ..errors import InputError
+from ..shear.gradation import Gradation
+from ..shear.setup import GrainShape, ShearSettings, run_key
+
+
+@dataclass(frozen=True)
+class PlannedRun:
+    key: str
+    label: str
+    material: str
+    dimension: int
+    sigma_kpa: float
+    assembly: int  # 1..assemblies
+    seed: int
+    settings: ShearSettings
+    shape: object  # GrainShape or GrainMixture
+    source_clump_text: str | None
+    note: str = ""
+
+    def describe(self):
+        return {"key": self.key, "label": self.label, "material": self.material, "dimension": self.dimension,
+                "sigma_kpa": self.sigma_kpa, "assembly": self.assembly, "seed": self.seed,
+                "shape": self.shape.name, "note": self.note}
+
+
+def campaign_gradation(campaign):
+    g = campaign.gradation
+    if "sizes_mm" in g:
+        return Gradation.from_sizes(g["sizes_mm"], g["fractions"])
+    return Gradation.from_d50_cu(g["d50_mm"], g["cu"], classes=g["classes"])
+
+
+def _settings(campaign, dimension, sigma, seed, gradation):
+    box = campaign.box if dimension == 3 else campaign.box_2d
+    try:
+        return ShearSettings(
+            sigma_kpa=float(sigma), grains=box["grains"], seed=int(seed), gradation=gradation,
+            box_length_mm=float(box["length_mm"]), box_width_mm=float(campaign.box["width_mm"]),
+            shear_displacement_mm=None if box["shear_mm"] is None else float(box["shear_mm"]),
+            dimension=dimension, **campaign.contact, **campaign.numerics)
+    except InputError as error:
+        section = "box" if dimension == 3 else "box_2d"
+        raise InputError(f"campaign {str(campaign.source)!r}: the settings of [{section}], [gradation], [contact] "
+                         f"and [numerics] make no valid {dimension}D test: {error}") from None
+
+
+def _shapes(campaign, material, dimension, seeds, n_classes, library):
+    """{seed: (shape, source clump text, note)} of one material in one dimension."""
+    from ..shear.run import load_shape
+
+    if material.particles:
+        shape = GrainShape.disc() if dimension == 2 else GrainShape.sphere()
+        return {seed: (shape, None, "") for seed in seeds}
+    if material.sample:
+        from ..library.assembly import draw_assembly
+
+        out = {}
+        for seed in seeds:
+            try:
+                assembly = draw_assembly(library(), material.sample, n_classes, dimension=dimension,
+                                         shapes=material.shapes, seed=seed, coverage=material.coverage)
+            except InputError as error:
+                raise InputError(f"campaign {str(campaign.source)!r}: material {material.name!r}: {error}") from None
+            out[seed] = (assembly.shape, None, assembly.note)
+        return out
+    spec = material.clump_2d if dimension == 2 else material.clump_3d
+    shape, text = load_shape(spec, dimension=dimension)
+    return {seed: (shape, text, "") for seed in seeds}
+
+
+def plan_campaign(campaign):
+    """Every run of ``campaign`` as a :class:`PlannedRun`, in grid order (material, dimension, assembly, stress)."""
+    gradation = campaign_gradation(campaign)
+    seeds = [campaign.first_seed + k for k in range(campaign.assemblies)]
+    opened = {}
+
+    def library():
+        if "lib" not in opened:
+            from ..library.commands import open_library
+
+            opened["lib"] = open_library(campaign.library and str(campaign.base / campaign.library), write=False)
+        return opened["lib"]
+
+    runs = []
+    try:
+        for material in campaign.materials:
+            for dimension in campaign.dimensions:
+                if dimension not in material.dimensions():
+                    continue
+                shapes = _shapes(campaign, material, dimension, seeds, len(gradation.sizes_mm), library)
+                for k, seed in enumerate(seeds, start=1):
+                    shape, text, note = shapes[seed]
+                    for sigma in campaign.normal_stress_kpa:
+                        settings = _settings(campaign, dimension, sigma, seed, gradation)
+                        label = f"{material.name}-{dimension}d-{sigma:g}kPa-a{k}"
+                        runs.append(PlannedRun(run_key(settings, shape), label, material.name, dimension,
+                                               float(sigma), k, seed, settings, shape, text, note))
+    finally:
+        if "lib" in opened:
+            opened["lib"].close()
+    keys = [r.key for r in runs]
+    if len(set(keys)) != len(keys):
+        twins = sorted({r.label for r in runs if keys.count(r.key) > 1})
+        raise InputError(f"campaign {str(campaign.source)!r}: runs {', '.join(twins)} are identical (same settings "
+                         f"and shapes); give materials that differ")
+    return runs

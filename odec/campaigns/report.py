@@ -1,0 +1,210 @@
+"""``odec campaign report``: per material and dimension, the friction envelope of each assembly, the spread of the
+angles over assemblies (mean, standard deviation, a Student-t 95 % confidence interval), 2D against 3D, and the
+dissertation's tables 7.1-7.3 beside them. Markdown and HTML, with PNG plots, in ``OUT/report/``."""
+
+import html
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import save_figure_atomic, write_text_atomic
+from ..shear import analysis
+from ..shear.reference import TABLE_7_1, TABLE_7_2, TABLE_7_3
+from .runner import DONE
+
+CONFIDENCE = 0.95
+
+
+def spread(values):
+    """(mean, sample standard deviation, half-width of the Student-t confidence interval) of ``values``."""
+    from scipy.stats import t
+
+    x = np.asarray([v for v in values if np.isfinite(v)], dtype=float)
+    if x.size == 0:
+        return math.nan, math.nan, math.nan
+    if x.size == 1:
+        return float(x[0]), math.nan, math.nan
+    sd = float(x.std(ddof=1))
+    return float(x.mean()), sd, float(t.ppf(0.5 + CONFIDENCE / 2, x.size - 1) * sd / math.sqrt(x.size))
+
+
+def group_results(campaign, states):
+    """{(material, dimension): {assembly: [ShearTestResult sorted by stress]}} of the finished runs."""
+    groups = {}
+    for state in states:
+        if state.status == DONE:
+            run = state.run
+            groups.setdefault((run.material, run.dimension), {}).setdefault(run.assembly, []).append(state.result)
+    for assemblies in groups.values():
+        for tests in assemblies.values():
+            tests.sort(key=lambda t: t.sigma_kpa)
+    return groups
+
+
+def _envelope(tests):
+    return analysis.friction_envelope([t.sigma_kpa for t in tests], [t.summary.tau_peak_kpa for t in tests],
+                                      [t.summary.tau_residual_kpa for t in tests],
+                                      [t.summary.dilation_angle_deg for t in tests])
+
+
+def angle_table(campaign, states):
+    """One row per material and dimension: angles over assemblies and the envelope of all tests pooled."""
+    import pandas as pd
+
+    rows = []
+    wanted = {(m.name, d) for m in campaign.materials for d in campaign.dimensions if d in m.dimensions()}
+    groups = group_results(campaign, states)
+    for material in campaign.materials:
+        for dimension in campaign.dimensions:
+            if (material.name, dimension) not in wanted:
+                continue
+            assemblies = groups.get((material.name, dimension), {})
+            envelopes = {k: _envelope(tests) for k, tests in sorted(assemblies.items()) if len(tests)}
+            pooled = _envelope([t for tests in assemblies.values() for t in tests]) if assemblies else None
+            peak = spread([e.phi_peak_deg for e in envelopes.values()])
+            residual = spread([e.phi_residual_deg for e in envelopes.values()])
+            dilation = spread([e.dilation_angle_deg for e in envelopes.values()])
+            planned = campaign.assemblies * len(campaign.normal_stress_kpa)
+            rows.append({
+                "material": material.name, "dimension": dimension, "dissertation": material.dissertation,
+                "tests": sum(len(t) for t in assemblies.values()), "tests_planned": planned,
+                "assemblies": len(envelopes),
+                "phi_peak_mean_deg": peak[0], "phi_peak_sd_deg": peak[1], "phi_peak_ci95_deg": peak[2],
+                "phi_residual_mean_deg": residual[0], "phi_residual_sd_deg": residual[1],
+                "phi_residual_ci95_deg": residual[2], "dilation_angle_mean_deg": dilation[0],
+                "phi_peak_pooled_deg": pooled.phi_peak_deg if pooled else math.nan,
+                "r2_peak_pooled": pooled.r2_peak if pooled else math.nan,
+                "c_peak_pooled_kpa": pooled.c_peak_kpa if pooled else math.nan,
+                "per_assembly_phi_peak_deg": " ".join(f"{e.phi_peak_deg:.1f}" for e in envelopes.values()),
+            })
+    return pd.DataFrame(rows)
+
+
+def _fmt(value, digits=1):
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
+
+
+def _angle(row, key):
+    mean, sd, ci = row[f"{key}_mean_deg"], row[f"{key}_sd_deg"], row[f"{key}_ci95_deg"]
+    text = _fmt(mean)
+    if math.isfinite(ci):
+        text += f" ± {ci:.1f} (sd {sd:.1f})"
+    return text
+
+
+def _markdown_table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _plots(campaign, states, out):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    groups = group_results(campaign, states)
+    for (material, dimension), assemblies in sorted(groups.items()):
+        stem = f"{material}-{dimension}d"
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+        for k, tests in sorted(assemblies.items()):
+            for t in tests:
+                a1.plot(t.history["shear_displacement_mm"], t.history["shear_stress_kpa"], lw=0.8,
+                        label=f"a{k}, σ {t.sigma_kpa:g}")
+                a2.plot(t.history["shear_displacement_mm"], t.history["dz_mm"] * 1e3, lw=0.8)
+        a1.set(xlabel="shear displacement (mm)", ylabel="shear stress (kPa)", title=f"{material}, {dimension}D")
+        a2.set(xlabel="shear displacement (mm)", ylabel="vertical displacement (µm)", title="dilation")
+        a1.legend(fontsize=6, ncol=2)
+        paths.append(save_figure_atomic(fig, out / f"curves-{stem}.png"))
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    top = 0.0
+    for n, ((material, dimension), assemblies) in enumerate(sorted(groups.items())):
+        tests = [t for ts in assemblies.values() for t in ts]
+        sigma = np.array([t.sigma_kpa for t in tests])
+        tau = np.array([t.summary.tau_peak_kpa for t in tests])
+        env = _envelope(tests)
+        colour = f"C{n % 10}"
+        ax.plot(sigma, tau, "o" if dimension == 3 else "s", color=colour, ms=4)
+        s = np.linspace(0, sigma.max() * 1.1, 10)
+        ax.plot(s, s * np.tan(np.radians(env.phi_peak_deg)), "-" if dimension == 3 else "--", color=colour,
+                label=f"{material} {dimension}D: φ = {env.phi_peak_deg:.1f}°")
+        top = max(top, float(sigma.max()) * 1.1)
+    ax.set(xlabel="normal stress (kPa)", ylabel="peak shear stress (kPa)", title="peak envelopes (all assemblies)",
+           xlim=(0, top or None), ylim=(0, None))
+    if groups:
+        ax.legend(fontsize=7)
+    paths.append(save_figure_atomic(fig, out / "envelopes.png"))
+    return paths
+
+
+def write_report(campaign, states):
+    """Write ``report.md``, ``report.html``, ``angles.csv`` and the plots into ``OUT/report/``; return the paths."""
+    import io
+
+    out = Path(campaign.output) / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    table = angle_table(campaign, states)
+    buffer = io.StringIO()
+    table.to_csv(buffer, index=False)
+    paths = [write_text_atomic(out / "angles.csv", buffer.getvalue())]
+    pictures = _plots(campaign, states, out)
+    done = sum(s.status == DONE for s in states)
+    sections = []  # (title, markdown body, html body)
+    summary = [(r["material"], f"{r['dimension']}D", f"{r['tests']}/{r['tests_planned']}", r["assemblies"],
+                _angle(r, "phi_peak"), _angle(r, "phi_residual"), _fmt(r["phi_peak_pooled_deg"]),
+                _fmt(r["r2_peak_pooled"], 3), _fmt(r["dilation_angle_mean_deg"]), r["per_assembly_phi_peak_deg"])
+               for _, r in table.iterrows()]
+    header = ("material", "dim", "tests", "assemblies", f"φ peak (°, mean ± {CONFIDENCE:.0%} CI)",
+              "φ residual (°)", "φ peak, pooled (°)", "R² pooled", "dilation angle (°)", "φ peak per assembly")
+    sections.append(("Friction angles", header, summary))
+    compare = []
+    for material in campaign.materials:
+        rows = {int(r["dimension"]): r for _, r in table.iterrows() if r["material"] == material.name}
+        reference = {m: (d2, d3, e) for m, d2, d3, e in TABLE_7_3}.get(material.dissertation, ("-", "-", "-"))
+        compare.append((material.name, _angle(rows[2], "phi_peak") if 2 in rows else "not run",
+                        _angle(rows[3], "phi_peak") if 3 in rows else "not run",
+                        material.dissertation or "-", *reference))
+    sections.append(("2D against 3D, beside the dissertation (table 7.3)",
+                     ("material", "odec 2D φ peak (°)", "odec 3D φ peak (°)", "dissertation row", "Das 2D (°)",
+                      "Das 3D (°)", "experiments (°)"), compare))
+    t71 = [(m, *[f"{tau:.2f}" for tau in taus.values()], tan, f"{phi}") for m, (taus, tan, phi) in TABLE_7_1.items()]
+    sections.append(("Dissertation table 7.1 (2D, PFC2D): peak shear stress (kPa)",
+                     ("material", "σ 50", "σ 100", "σ 150", "σ 200", "tan φ", "φ (°)"), t71))
+    t72 = [(m, f"assembly {k}", *[f"{tau:.2f}" for tau in taus.values()], tan, f"{phi}")
+           for m, assemblies in TABLE_7_2.items() for k, (taus, tan, phi) in assemblies.items()]
+    sections.append(("Dissertation table 7.2 (3D, PFC3D): peak shear stress (kPa)",
+                     ("material", "assembly", "σ 150", "σ 200", "σ 250", "tan φ", "φ (°)"), t72))
+    intro = (f"Campaign **{campaign.name}** ({campaign.description or 'no description'}): {done} of {len(states)} "
+             f"runs done. Normal stresses {', '.join(f'{s:g}' for s in campaign.normal_stress_kpa)} kPa, "
+             f"{campaign.assemblies} assemblies (seeds {campaign.first_seed}-"
+             f"{campaign.first_seed + campaign.assemblies - 1}). φ is the envelope through the origin of each "
+             f"assembly's peak stresses; the spread is over assemblies. 2D stresses are force per unit length over "
+             f"the layer's width.")
+    md = [f"# Campaign {campaign.name}", "", intro, ""]
+    page = [f"<h1>Campaign {html.escape(campaign.name)}</h1>", f"<p>{html.escape(intro).replace('**', '')}</p>"]
+    for title, head, rows in sections:
+        md += [f"## {title}", "", _markdown_table(head, rows), ""]
+        page.append(f"<h2>{html.escape(title)}</h2><table><tr>" + "".join(f"<th>{html.escape(str(h))}</th>"
+                                                                          for h in head) + "</tr>"
+                    + "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>"
+                              for row in rows) + "</table>")
+    md += ["## Plots", ""] + [f"![{p.stem}]({p.name})" for p in pictures]
+    page += ["<h2>Plots</h2>"] + [f"<p><img src=\"{p.name}\" alt=\"{p.stem}\" style=\"max-width:100%\"></p>"
+                                  for p in pictures]
+    missing = [s for s in states if s.status != DONE]
+    if missing:
+        lines = [f"- {s.run.label}: {s.status}" + (f" ({s.reason})" if s.reason else "") for s in missing]
+        md += ["", "## Runs not done", ""] + lines
+        page += ["<h2>Runs not done</h2><ul>"] + [f"<li>{html.escape(line[2:])}</li>" for line in lines] + ["</ul>"]
+    paths.append(write_text_atomic(out / "report.md", "\n".join(md) + "\n"))
+    style = "body{font-family:system-ui,sans-serif;max-width:75em;margin:2em auto}td,th{border:1px solid #ccc;" \
+            "padding:.2em .5em}table{border-collapse:collapse}"
+    paths.append(write_text_atomic(out / "report.html", "<!DOCTYPE html><html><head><meta charset=\"utf-8\">"
+                                   f"<title>Campaign {html.escape(campaign.name)}</title><style>{style}</style>"
+                                   "</head><body>" + "\n".join(page) + "</body></html>\n"))
+    return paths + pictures

@@ -1,0 +1,247 @@
+"""Running a campaign: each run in ``OUT/runs/<key>/``, locally in parallel or on SLURM, resumable.
+
+A run is done only when its outputs check out (:func:`odec.shear.run.read_shear_test`: status, sentinel, nothing
+lost, a full shear history), never because a file exists. A run in progress holds an exclusive ``flock`` on its
+``.lock`` file, so two campaign processes (or SLURM jobs) never run it twice, and a run whose process died holds no
+lock and is simply not done. LIGGGHTS is started so that it dies with the process that started it.
+"""
+
+import fcntl
+import io
+import json
+import os
+import shutil
+import sys
+import time
+import uuid
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..atomic import update_json_atomic, write_json_atomic, write_text_atomic
+from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
+
+DONE, FAILED, INTERRUPTED, RUNNING, PENDING, BUSY = "done", "failed", "interrupted", "running", "pending", "busy"
+
+
+@dataclass
+class RunState:
+    run: object  # PlannedRun
+    status: str  # done / failed / interrupted / running (lock held elsewhere) / pending
+    reason: str = ""
+    result: object = None  # ShearTestResult when done
+    liggghts_seconds: float | None = None
+
+
+def runs_dir(campaign):
+    return Path(campaign.output) / "runs"
+
+
+@contextmanager
+def run_lock(run_dir):
+    """Hold the run's exclusive lock; yields False when another process holds it."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    fd = os.open(run_dir / ".lock", os.O_CREAT | os.O_RDWR, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
+        finally:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+    finally:
+        os.close(fd)
+
+
+def check_run(run, run_dir):
+    """The :class:`RunState` of one run from what its directory holds (reads, never writes)."""
+    from ..shear.run import read_shear_test
+
+    record_path = run_dir / "run.json"
+    if not record_path.exists():
+        return RunState(run, PENDING)
+    try:
+        record = json.loads(record_path.read_text())
+    except (OSError, ValueError) as error:
+        return RunState(run, FAILED, f"run.json unreadable: {error}")
+    if record.get("key") != run.key:
+        return RunState(run, FAILED, f"run.json belongs to run {record.get('key')!r}, not {run.key!r}")
+    status = record.get("status")
+    if status == "complete":
+        try:
+            result = read_shear_test(run_dir, run.shape)
+        except (LiggghtsRunError, ParseError, InputError, OSError, KeyError, ValueError) as error:
+            return RunState(run, FAILED, f"outputs do not check out: {error}")
+        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"))
+    if status in ("failed", "interrupted"):
+        return RunState(run, status, record.get("failure") or status)
+    with run_lock(run_dir) as mine:
+        if not mine:
+            return RunState(run, RUNNING, "running in another process")
+    if status in ("running",):
+        return RunState(run, INTERRUPTED, "its process died while it ran")
+    return RunState(run, PENDING)
+
+
+def survey(campaign, runs):
+    """The state of every run."""
+    base = runs_dir(campaign)
+    return [check_run(run, base / run.key) for run in runs]
+
+
+def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
+    """Run one planned run unless it is done or running elsewhere; returns its :class:`RunState`.
+
+    A previous attempt's files are removed first; the run's LIGGGHTS outputs and results are written in place
+    (``run.json`` and ``history.csv`` atomically).
+    """
+    from ..shear.run import run_shear_test
+
+    run_dir = Path(run_dir)
+    with run_lock(run_dir) as mine:
+        if not mine:
+            return RunState(run, BUSY, "running in another process")
+        state = check_run(run, run_dir)
+        if state.status == DONE:
+            return state
+        for child in run_dir.iterdir():
+            if child.name != ".lock":
+                shutil.rmtree(child) if child.is_dir() else child.unlink()
+        try:
+            result = run_shear_test(run.settings, run.shape, run_dir, profile=profile, timeout=timeout,
+                                    progress=progress, source_clump_text=run.source_clump_text)
+        except LiggghtsRunError as error:
+            status = INTERRUPTED if error.reason.startswith(("interrupted", "timed out")) else FAILED
+            return RunState(run, status, error.reason)
+        update_json_atomic(run_dir / "run.json", campaign_label=run.label, attempt=uuid.uuid4().hex,
+                           finished_at=time.time())
+        record = json.loads((run_dir / "run.json").read_text())
+        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"))
+
+
+RESULT_COLUMNS = ("label", "material", "dimension", "sigma_kpa", "assembly", "seed", "key", "shape")
+
+
+def results_table(states):
+    """One row per finished run (planned fields, then the shear test's results), in plan order."""
+    import pandas as pd
+
+    rows = []
+    for state in states:
+        if state.status != DONE:
+            continue
+        row = {k: v for k, v in state.run.describe().items() if k in RESULT_COLUMNS}
+        row.update({k: v for k, v in state.result.row().items() if k not in ("run_dir", "sigma_kpa")})
+        row["liggghts_seconds"] = state.liggghts_seconds
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def write_results(campaign, states):
+    """``OUT/results.csv`` (atomically) from the finished runs; returns the table."""
+    table = results_table(states)
+    buffer = io.StringIO()
+    table.to_csv(buffer, index=False)
+    write_text_atomic(Path(campaign.output) / "results.csv", buffer.getvalue())
+    return table
+
+
+def estimated_cost(run):
+    """Sub-sphere steps of a run's shearing stage: longest runs start first, so the last one does not run alone."""
+    from ..shear.setup import derive
+
+    derived = derive(run.settings, run.shape)
+    spheres = len(run.shape.radii) / len(run.shape.members)
+    return run.settings.grains * spheres * derived.shear_steps
+
+
+def _write_plan(campaign, runs):
+    out = Path(campaign.output)
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / "campaign.toml", campaign.text)
+    write_json_atomic(out / "plan.json", {"campaign": campaign.name, "source": str(campaign.source),
+                                          "runs": [r.describe() for r in runs]})
+
+
+def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, progress=True, stream=None):
+    """Run every run that is not done; returns the final states. Ctrl-C stops cleanly (KeyboardInterrupt after the
+    interrupted runs are marked and the results of finished ones written)."""
+    stream = stream or sys.stderr
+    _write_plan(campaign, runs)
+    states = survey(campaign, runs)
+    todo = sorted((s.run for s in states if s.status not in (DONE, RUNNING)), key=estimated_cost, reverse=True)
+    busy = [s.run.label for s in states if s.status == RUNNING]
+    done = sum(s.status == DONE for s in states)
+    print(f"campaign {campaign.name}: {len(runs)} runs, {done} done, {len(todo)} to run"
+          + (f", {len(busy)} running in another process" if busy else "") + f" -> {campaign.output}",
+          file=stream, flush=True)
+    executor = executor or campaign.executor
+    try:
+        if todo:
+            if executor == "slurm":
+                from .slurm import run_on_slurm
+
+                run_on_slurm(campaign, todo, stream=stream)
+            else:
+                _run_local(campaign, todo, workers=workers, profile=profile, progress=progress, stream=stream)
+    finally:
+        states = survey(campaign, runs)
+        write_results(campaign, states)
+    return states
+
+
+def _run_local(campaign, todo, *, workers, profile, progress, stream):
+    from ..liggghts.profile import LiggghtsProfile, ProgressBoard, interrupt_all_runs
+
+    profile = profile or LiggghtsProfile()
+    workers = workers or campaign.workers or os.cpu_count() or 1
+    board = ProgressBoard(len(todo), stream=stream) if progress else None
+    base = runs_dir(campaign)
+
+    def one(run):
+        callback = board.callback(run.label) if board else None
+        state = RunState(run, FAILED, "did not start")
+        try:
+            state = execute_run(run, base / run.key, profile=profile, timeout=campaign.timeout_s, progress=callback)
+        except OdecError as error:
+            state = RunState(run, FAILED, str(error))
+        finally:
+            if board:
+                board.finished(run.label, failed=state.status != DONE)
+        return state
+
+    with ThreadPoolExecutor(max_workers=min(workers, len(todo))) as pool:
+        futures = {pool.submit(one, run) for run in todo}
+        try:
+            while futures:
+                finished, futures = wait(futures, timeout=1.0, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    state = future.result()
+                    if state.status not in (DONE, BUSY):
+                        print(f"  {state.run.label}: {state.status}: {state.reason}", file=stream, flush=True)
+        except KeyboardInterrupt:
+            for future in futures:
+                future.cancel()
+            stopped = interrupt_all_runs()
+            print(f"\ncampaign {campaign.name}: interrupted; {stopped} running run(s) stopped and marked "
+                  f"interrupted, finished runs kept", file=stream, flush=True)
+            raise
+
+
+def execute_by_key(campaign_file, output, key):
+    """Run one run of a campaign, found by its key (what a SLURM job does). Returns its status."""
+    from .plan import plan_campaign
+    from .spec import load_campaign
+
+    campaign = load_campaign(campaign_file, output=output)
+    runs = {r.key: r for r in plan_campaign(campaign)}
+    if key not in runs:
+        raise InputError(f"campaign {campaign_file!r} has no run {key!r} (was it edited since submission?)")
+    state = execute_run(runs[key], runs_dir(campaign) / key, timeout=campaign.timeout_s)
+    if state.status not in (DONE, BUSY):
+        raise LiggghtsRunError(state.reason, runs_dir(campaign) / key)
+    return state.status

@@ -1,0 +1,303 @@
+"""A campaign file (TOML): materials x normal stresses x assemblies x dimensions, with box, contact and execution
+settings, validated on load. Every error names the file, the key path and what is allowed.
+
+    [campaign]   name (required), description, output (folder; default odec-campaigns/NAME)
+    [[material]] name (required); one of: particles ("spheres": spheres in 3D, discs in 2D),
+                 sample (a shape-library sample; with shapes, coverage), clump_3d / clump_2d (built-in clump keys
+                 or multisphere files relative to the campaign file); dissertation (row of table 7.3 to compare)
+    [grid]       normal_stress_kpa (list), assemblies (seeds first_seed ...), first_seed, dimensions ([2], [3], [2, 3])
+    [box]        3D box: grains, length_mm, width_mm, shear_mm
+    [box_2d]     quasi-2D box: grains, length_mm, shear_mm (default: [box]'s)
+    [gradation]  d50_mm and cu (and classes), or sizes_mm and fractions
+    [contact]    friction, preparation_friction, wall_friction, density, youngs_modulus_pa, poisson_ratio,
+                 restitution, model, stiffness_n_per_m
+    [numerics]   timestep_fraction, inertial_number, history_rows
+    [execution]  executor ("local" or "slurm"), workers (0: one per core), timeout_s, library (file)
+    [execution.slurm] partition, time_min, mem_gb, cpus_per_task
+"""
+
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import InputError
+from ..validation import no_control_characters
+
+EXECUTORS = ("local", "slurm")
+DISSERTATION_ROWS = ("Daytona Beach sand", "Rounded particles")
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+
+
+@dataclass(frozen=True)
+class Material:
+    name: str
+    particles: str | None = None
+    sample: str | None = None
+    shapes: int = 8
+    coverage: float | None = None
+    clump_3d: str | None = None
+    clump_2d: str | None = None
+    dissertation: str | None = None
+
+    def dimensions(self):
+        """The dimensions this material can run in."""
+        if self.particles or self.sample:
+            return (2, 3)
+        return tuple(d for d, c in ((2, self.clump_2d), (3, self.clump_3d)) if c)
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A validated campaign. ``base`` is the campaign file's folder (relative clump files are found from it)."""
+
+    name: str
+    source: Path
+    description: str
+    output: Path
+    materials: tuple
+    normal_stress_kpa: tuple
+    assemblies: int
+    first_seed: int
+    dimensions: tuple
+    box: dict
+    box_2d: dict
+    gradation: dict
+    contact: dict
+    numerics: dict
+    executor: str
+    workers: int
+    timeout_s: float | None
+    library: str | None
+    slurm: dict = field(default_factory=dict)
+    text: str = ""
+
+    @property
+    def base(self):
+        return self.source.parent
+
+
+class _Reader:
+    """Typed access to one TOML table, collecting the key path for messages."""
+
+    def __init__(self, source, path, table):
+        self.source, self.path, self.table = source, path, table
+        if not isinstance(table, dict):
+            self.fail(f"must be a table, got {type(table).__name__}")
+
+    def where(self, key=None):
+        return f"[{self.path}]" + (f".{key}" if key else "")
+
+    def fail(self, message, key=None):
+        raise InputError(f"campaign {str(self.source)!r}: {self.where(key)}: {message}")
+
+    def allow(self, keys):
+        unknown = sorted(set(self.table) - set(keys))
+        if unknown:
+            self.fail(f"unknown key {unknown[0]!r}; allowed: {', '.join(sorted(keys))}")
+
+    def get(self, key, kind, default=None, *, low=None, high=None, choices=None, required=False):
+        if key not in self.table:
+            if required:
+                self.fail("is required", key)
+            return default
+        value = self.table[key]
+        if kind is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                self.fail(f"must be a number, got {value!r}", key)
+            value = float(value)
+            if value != value or value in (float("inf"), float("-inf")):
+                self.fail(f"must be finite, got {value!r}", key)
+        elif kind is int:
+            if isinstance(value, bool) or not isinstance(value, int):
+                self.fail(f"must be a whole number, got {value!r}", key)
+        elif kind is str:
+            if not isinstance(value, str):
+                self.fail(f"must be a string, got {value!r}", key)
+            try:
+                no_control_characters(key, value)
+            except InputError:
+                self.fail(f"holds a control character: {value!r}", key)
+        elif kind is list:
+            if not isinstance(value, list) or not value:
+                self.fail(f"must be a non-empty list, got {value!r}", key)
+        if low is not None and value < low:
+            self.fail(f"must be >= {low}, got {value!r}", key)
+        if high is not None and value > high:
+            self.fail(f"must be <= {high}, got {value!r}", key)
+        if choices is not None and value not in choices:
+            self.fail(f"must be one of {', '.join(map(repr, choices))}, got {value!r}", key)
+        return value
+
+    def numbers(self, key, *, low=0.0, required=False, kind=float):
+        values = self.get(key, list, required=required)
+        if values is None:
+            return None
+        out = []
+        for k, value in enumerate(values):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind is int and
+                                                                                 not isinstance(value, int)):
+                self.fail(f"item {k + 1} must be a {'whole ' if kind is int else ''}number, got {value!r}", key)
+            if not value == value or value <= low:
+                self.fail(f"item {k + 1} must be > {low:g}, got {value!r}", key)
+            out.append(kind(value))
+        return tuple(out)
+
+
+def _material(source, k, table, base):
+    r = _Reader(source, f"material #{k + 1}", table)
+    r.allow(("name", "particles", "sample", "shapes", "coverage", "clump_3d", "clump_2d", "dissertation"))
+    name = r.get("name", str, required=True)
+    if not _NAME.match(name):
+        r.fail("must be 1-64 letters, digits, '.', '_' or '-' (it names folders and files), starting with a letter "
+               f"or digit; got {name!r}", "name")
+    kinds = [key for key in ("particles", "sample") if key in table]
+    clumps = [key for key in ("clump_3d", "clump_2d") if key in table]
+    if len(kinds) + bool(clumps) != 1:
+        r.fail("give exactly one of: particles, sample, or clump_3d / clump_2d")
+    particles = r.get("particles", str, choices=("spheres", "discs"))
+    sample = r.get("sample", str)
+    if sample is not None:
+        from ..library.store import check_sample_name
+
+        try:
+            check_sample_name(sample)
+        except InputError as error:
+            r.fail(str(error), "sample")
+    coverage = r.get("coverage", float, low=0.05, high=1.0)
+    shapes = r.get("shapes", int, 8, low=1, high=64)
+    if (coverage is not None or "shapes" in table) and sample is None:
+        r.fail("shapes and coverage go with a library sample")
+    found = {}
+    for key in clumps:
+        spec = r.get(key, str)
+        from ..clumps.builtin import BUILTIN_CLUMPS
+
+        if spec not in BUILTIN_CLUMPS:
+            path = (base / spec).resolve()
+            if not path.is_file():
+                r.fail(f"{spec!r} is neither a built-in clump ({', '.join(sorted(BUILTIN_CLUMPS))}) nor a file "
+                       f"next to the campaign", key)
+            spec = str(path)
+        elif BUILTIN_CLUMPS[spec].dimension != int(key[-2]):
+            r.fail(f"{spec!r} is a {BUILTIN_CLUMPS[spec].dimension}D clump", key)
+        found[key] = spec
+    dissertation = r.get("dissertation", str, choices=DISSERTATION_ROWS)
+    return Material(name, "spheres" if particles else None, sample, shapes, coverage, found.get("clump_3d"),
+                    found.get("clump_2d"), dissertation)
+
+
+def _box(source, path, table, defaults, *, planar):
+    r = _Reader(source, path, table)
+    keys = ("grains", "length_mm", "shear_mm") + (() if planar else ("width_mm",))
+    r.allow(keys)
+    box = dict(defaults)
+    box["grains"] = r.get("grains", int, box.get("grains"), low=1, high=1_000_000)
+    box["length_mm"] = r.get("length_mm", float, box.get("length_mm"), low=1e-3, high=1e4)
+    if not planar:
+        box["width_mm"] = r.get("width_mm", float, box.get("width_mm"), low=1e-3, high=1e4)
+    box["shear_mm"] = r.get("shear_mm", float, box.get("shear_mm"), low=1e-6, high=1e4)
+    return box
+
+
+def load_campaign(path, *, output=None):
+    """Read and validate the campaign file at ``path``; returns a :class:`Campaign`."""
+    source = Path(path)
+    try:
+        text = source.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"campaign {str(source)!r} does not exist") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"cannot read campaign {str(source)!r}: {error}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(f"campaign {str(source)!r} is not valid TOML: {error}") from None
+    return campaign_from_dict(data, source.resolve(), output=output, text=text)
+
+
+def campaign_from_dict(data, source, *, output=None, text=""):
+    source = Path(source)
+    top = _Reader(source, "top level", data)
+    top.allow(("campaign", "material", "grid", "box", "box_2d", "gradation", "contact", "numerics", "execution"))
+    head = _Reader(source, "campaign", data.get("campaign", {}))
+    head.allow(("name", "description", "output"))
+    name = head.get("name", str, required=True)
+    if not _NAME.match(name):
+        head.fail(f"must be 1-64 letters, digits, '.', '_' or '-', got {name!r}", "name")
+    description = head.get("description", str, "")
+    out = head.get("output", str, f"odec-campaigns/{name}")
+    if ".." in Path(out).parts:
+        head.fail(f"may not climb out with '..': {out!r}", "output")
+    output = Path(output) if output is not None else Path(out)
+    materials_data = data.get("material")
+    if not isinstance(materials_data, list) or not materials_data:
+        top.fail("needs at least one [[material]] table")
+    materials = tuple(_material(source, k, m, source.parent) for k, m in enumerate(materials_data))
+    names = [m.name for m in materials]
+    if len(set(names)) != len(names):
+        top.fail(f"material names must differ: {names}")
+
+    grid = _Reader(source, "grid", data.get("grid", {}))
+    grid.allow(("normal_stress_kpa", "assemblies", "first_seed", "dimensions"))
+    sigmas = grid.numbers("normal_stress_kpa", required=True)
+    if len(set(sigmas)) != len(sigmas):
+        grid.fail(f"normal stresses must differ: {list(sigmas)}", "normal_stress_kpa")
+    assemblies = grid.get("assemblies", int, 1, low=1, high=1000)
+    first_seed = grid.get("first_seed", int, 1, low=0, high=10 ** 9)
+    dims = grid.numbers("dimensions", low=0, kind=int) or (3,)
+    if not set(dims) <= {2, 3} or len(set(dims)) != len(dims):
+        grid.fail(f"must hold 2 and/or 3, got {list(dims)}", "dimensions")
+    for m in materials:
+        if not set(m.dimensions()) & set(dims):
+            top.fail(f"material {m.name!r} runs in {list(m.dimensions())}D only, the grid asks for {list(dims)}D")
+
+    box = _box(source, "box", data.get("box", {}), {"grains": 800, "length_mm": 4.0, "width_mm": 4.0,
+                                                     "shear_mm": None}, planar=False)
+    box_2d = _box(source, "box_2d", data.get("box_2d", {}), {k: v for k, v in box.items() if k != "width_mm"},
+                  planar=True)
+
+    g = _Reader(source, "gradation", data.get("gradation", {}))
+    g.allow(("d50_mm", "cu", "classes", "sizes_mm", "fractions"))
+    sizes, fractions = g.numbers("sizes_mm"), g.numbers("fractions")
+    if (sizes is None) != (fractions is None) or (sizes is not None and len(sizes) != len(fractions)):
+        g.fail("sizes_mm and fractions go together, one fraction per size")
+    if sizes is not None and any(k in data.get("gradation", {}) for k in ("d50_mm", "cu", "classes")):
+        g.fail("give d50_mm/cu/classes or sizes_mm/fractions, not both")
+    gradation = ({"sizes_mm": sizes, "fractions": fractions} if sizes is not None else
+                 {"d50_mm": g.get("d50_mm", float, 0.375, low=1e-4, high=100.0),
+                  "cu": g.get("cu", float, 1.5, low=1.0, high=100.0), "classes": g.get("classes", int, 5, low=1,
+                                                                                        high=50)})
+    c = _Reader(source, "contact", data.get("contact", {}))
+    c.allow(("friction", "preparation_friction", "wall_friction", "density", "youngs_modulus_pa", "poisson_ratio",
+             "restitution", "model", "stiffness_n_per_m"))
+    contact = {"friction": c.get("friction", float, 0.5, low=0.0, high=10.0),
+               "preparation_friction": c.get("preparation_friction", float, 0.25, low=0.0, high=10.0),
+               "wall_friction": c.get("wall_friction", float, 0.0, low=0.0, high=10.0),
+               "density": c.get("density", float, 2500.0, low=1.0, high=1e5),
+               "youngs_modulus_pa": c.get("youngs_modulus_pa", float, 1e8, low=1.0),
+               "poisson_ratio": c.get("poisson_ratio", float, 0.3, low=0.0, high=0.49),
+               "restitution": c.get("restitution", float, 0.5, low=0.05, high=1.0),
+               "contact_model": c.get("model", str, "hertz", choices=("hertz", "hooke/stiffness")),
+               "stiffness_n_per_m": c.get("stiffness_n_per_m", float, 1e4, low=1e-9)}
+    n = _Reader(source, "numerics", data.get("numerics", {}))
+    n.allow(("timestep_fraction", "inertial_number", "history_rows"))
+    numerics = {"timestep_fraction": n.get("timestep_fraction", float, 0.2, low=1e-3, high=0.5),
+                "inertial_number": n.get("inertial_number", float, 1e-3, low=1e-6, high=0.1),
+                "history_rows": n.get("history_rows", int, 400, low=10, high=100_000)}
+    e = _Reader(source, "execution", data.get("execution", {}))
+    e.allow(("executor", "workers", "timeout_s", "library", "slurm"))
+    executor = e.get("executor", str, "local", choices=EXECUTORS)
+    workers = e.get("workers", int, 0, low=0, high=4096)
+    timeout = e.get("timeout_s", float, None, low=1.0)
+    library = e.get("library", str)
+    s = _Reader(source, "execution.slurm", data.get("execution", {}).get("slurm", {}))
+    s.allow(("partition", "time_min", "mem_gb", "cpus_per_task"))
+    slurm = {"partition": s.get("partition", str), "time_min": s.get("time_min", int, 60, low=1, high=60 * 24 * 30),
+             "mem_gb": s.get("mem_gb", float, 2.0, low=0.01, high=10_000.0),
+             "cpus_per_task": s.get("cpus_per_task", int, 1, low=1, high=1024)}
+    if slurm["partition"] is not None and not _NAME.match(slurm["partition"]):
+        s.fail(f"must be a SLURM partition name (letters, digits, '.', '_', '-'), got {slurm['partition']!r}",
+               "partition")
+    return Campaign(name, source, description, output, materials, sigmas, assemblies, first_seed, dims, box, box_2d,
+                    gradation, contact, numerics, executor, workers, timeout, library, slurm, text)
