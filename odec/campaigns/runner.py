@@ -12,6 +12,7 @@ import json
 import os
 import shutil
 import sys
+import threading
 import time
 import uuid
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
@@ -202,11 +203,18 @@ def _run_local(campaign, todo, *, workers, profile, progress, stream):
     board = ProgressBoard(len(todo), stream=stream) if progress else None
     base = runs_dir(campaign)
 
+    stop = threading.Event()
+
     def one(run):
         callback = board.callback(run.label) if board else None
         state = RunState(run, FAILED, "did not start")
         try:
-            state = execute_run(run, base / run.key, profile=profile, timeout=campaign.timeout_s, progress=callback)
+            while not stop.is_set():
+                state = execute_run(run, base / run.key, profile=profile, timeout=campaign.timeout_s,
+                                    progress=callback)
+                if state.status != BUSY:
+                    break
+                stop.wait(1.0)  # another process runs it: wait for it to finish (or die), then check again
         except OdecError as error:
             state = RunState(run, FAILED, str(error))
         finally:
@@ -224,6 +232,7 @@ def _run_local(campaign, todo, *, workers, profile, progress, stream):
                     if state.status not in (DONE, BUSY):
                         print(f"  {state.run.label}: {state.status}: {state.reason}", file=stream, flush=True)
         except KeyboardInterrupt:
+            stop.set()
             for future in futures:
                 future.cancel()
             stopped = interrupt_all_runs()

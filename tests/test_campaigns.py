@@ -1,0 +1,277 @@
+"""Campaigns (issue 8): the TOML spec and its errors, hash-keyed runs, real local runs of LIGGGHTS, resuming after
+SIGKILL at random moments, a killed LIGGGHTS, two campaign processes at once, status and report."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from odec.campaigns.plan import plan_campaign
+from odec.campaigns.runner import DONE, run_campaign, survey
+from odec.campaigns.spec import load_campaign
+from odec.cli import main
+from odec.errors import InputError
+
+REPO = Path(__file__).resolve().parents[1]
+ODEC = [sys.executable, "-m", "odec.cli"]
+
+TINY = """
+[campaign]
+name = "tiny"
+description = "tiny sphere tests for the test suite"
+
+[[material]]
+name = "spheres"
+particles = "spheres"
+dissertation = "Rounded particles"
+
+[grid]
+normal_stress_kpa = {sigmas}
+assemblies = {assemblies}
+
+[box]
+grains = 64
+length_mm = 1.9
+width_mm = 1.9
+shear_mm = 0.06
+
+[gradation]
+d50_mm = 0.375
+cu = 1.2
+classes = 3
+
+[numerics]
+history_rows = 60
+
+[execution]
+workers = 2
+"""
+
+
+def tiny(tmp_path, *, sigmas="[100, 200, 300]", assemblies=2, extra=""):
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY.format(sigmas=sigmas, assemblies=assemblies) + extra)
+    return path
+
+
+def comparable(table):
+    """A results table without what legitimately differs between two identical runs: wall times."""
+    return table.drop(columns=["liggghts_seconds"]).sort_values("key").reset_index(drop=True)
+
+
+def test_shipped_workflows_load_and_plan():
+    for name, runs in (("quick.toml", 8), ("table7_2.toml", 18), ("table7_1.toml", 8)):
+        campaign = load_campaign(REPO / "workflows" / name)
+        assert len(plan_campaign(campaign)) == runs, name
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[campaign]\nname = 'x'\n", r"needs at least one \[\[material\]\]"),
+    ("[campaign]\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[1]\n", r"\[campaign\]\.name: is required"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n[box]\ngrain=3\n",
+     r"\[box\]: unknown key 'grain'; allowed: grains, length_mm, shear_mm, width_mm"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100, -5]\n",
+     r"\[grid\]\.normal_stress_kpa: item 2 must be > 0"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"
+     "[execution]\nexecutor='cloud'\n", r"\[execution\]\.executor: must be one of 'local', 'slurm'"),
+    ("[campaign]\nname='x'\n[[material]]\nname='../up'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n",
+     r"\[material #1\]\.name: must be 1-64 letters"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nsample='Day\\\"tona'\n[grid]\nnormal_stress_kpa=[100]\n",
+     r"\[material #1\]\.sample: sample name .* quotes"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nclump_3d='daytona-beach-2d-1'\n[grid]\nnormal_stress_kpa=[100]\n",
+     r"\[material #1\]\.clump_3d: 'daytona-beach-2d-1' is a 2D clump"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"
+     "[contact]\nfriction='high'\n", r"\[contact\]\.friction: must be a number, got 'high'"),
+    ("[campaign]\nname='x'\noutput='../../etc'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\n"
+     "normal_stress_kpa=[100]\n", r"\[campaign\]\.output: may not climb out"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"
+     "[execution.slurm]\npartition='debug; rm -rf /'\n", r"\[execution\.slurm\]\.partition"),
+    ("[campaign\nname='x'\n", "is not valid TOML"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"
+     "[box]\ngrains=3\nlength_mm=0.5\n", r"make no valid 3D test: box 0.5 x 4.0 mm"),
+])
+def test_bad_campaign_files_name_the_key(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(InputError, match=message):
+        plan_campaign(load_campaign(path))
+
+
+def test_run_keys_change_only_with_what_defines_the_run(tmp_path):
+    first = {r.label: r.key for r in plan_campaign(load_campaign(tiny(tmp_path)))}
+    assert len(set(first.values())) == 6
+    # 200 and 200.0 are the same run; a new stress adds runs and leaves the others alone
+    again = {r.label: r.key for r in plan_campaign(load_campaign(tiny(tmp_path, sigmas="[100.0, 200, 300, 400]")))}
+    assert {k: again[k] for k in first} == first and len(again) == 8
+    # a changed contact setting changes every key
+    changed = {r.label: r.key for r in plan_campaign(load_campaign(tiny(tmp_path, extra="[contact]\nfriction = 0.4\n")))}
+    assert not set(changed.values()) & set(first.values())
+
+
+def _start(campaign_file, out, *extra):
+    return subprocess.Popen(ODEC + ["campaign", "run", str(campaign_file), "--output", str(out), *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _attempts(out, *, live=False):
+    """{run key: attempt id} of every completed run. ``live``: a campaign is running, and may be clearing a run
+    folder for a new attempt as we look."""
+    found = {}
+    for record in (Path(out) / "runs").glob("*/run.json"):
+        try:
+            data = json.loads(record.read_text())
+        except FileNotFoundError:
+            if live:
+                continue
+            raise
+        if data.get("status") == "complete" and "attempt" in data:
+            found[data["key"]] = data["attempt"]
+    return found
+
+
+@pytest.mark.liggghts
+def test_sigkill_at_random_moments_resumes_to_the_same_results(tmp_path):
+    campaign_file = tiny(tmp_path)
+    reference_out = tmp_path / "uninterrupted"
+    started = time.monotonic()
+    proc = _start(campaign_file, reference_out)
+    _, err = proc.communicate(timeout=900)
+    assert proc.returncode == 0, err
+    whole = time.monotonic() - started
+    reference = pd.read_csv(reference_out / "results.csv")
+    assert len(reference) == 6
+
+    out = tmp_path / "killed"
+    rng = np.random.default_rng(7)
+    kept = {}
+    kills = 0
+    finished_at_kill = []
+    for _ in range(12):
+        proc = _start(campaign_file, out)
+        if rng.random() < 0.6:  # mostly let a run finish first, so the campaign makes progress between kills
+            deadline = time.monotonic() + whole
+            while (len(_attempts(out, live=True)) <= len(kept) and time.monotonic() < deadline
+                   and proc.poll() is None):
+                time.sleep(0.05)
+            time.sleep(float(rng.uniform(0.0, 0.1)) * whole)  # then a random moment: mid-run, mid-write, ...
+        else:
+            time.sleep(float(rng.uniform(0.05, 0.4)) * whole)
+        if proc.poll() is not None:
+            continue
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        kills += 1
+        time.sleep(0.3)  # LIGGGHTS dies with its parent
+        attempts = _attempts(out)
+        assert all(attempts[k] == v for k, v in kept.items()), "a finished run was redone"
+        kept = attempts
+        finished_at_kill.append(len(kept))
+        for path in (out / "runs").glob("*/run.json"):
+            json.loads(path.read_text())  # never half written
+        if (out / "results.csv").exists():
+            pd.read_csv(out / "results.csv")
+        if kills >= 6 or len(kept) == 6:
+            break
+    # killed at least 5 times, at least twice with some runs finished and some not
+    assert kills >= 5 and sum(0 < n < 6 for n in finished_at_kill) >= 2, finished_at_kill
+    assert not any("liggghts" in p.lower() for p in _process_names() if p), "an orphan LIGGGHTS survived"
+    proc = _start(campaign_file, out)
+    _, err = proc.communicate(timeout=900)
+    assert proc.returncode == 0, err
+    assert all(_attempts(out)[k] == v for k, v in kept.items())
+    pd.testing.assert_frame_equal(comparable(pd.read_csv(out / "results.csv")), comparable(reference))
+    assert main(["campaign", "status", str(campaign_file), "--output", str(out)]) == 0
+
+
+def _process_names():
+    """Names of the live processes (zombies, dead but not yet reaped by init, are left out)."""
+    names = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            text = stat.read_text()
+        except OSError:
+            continue
+        name, state = text[text.index("(") + 1:text.rindex(")")], text[text.rindex(")") + 2]
+        if state != "Z":
+            names.append(name)
+    return names
+
+
+@pytest.mark.liggghts
+def test_killed_liggghts_is_reported_interrupted_and_rerun(tmp_path, capsys):
+    campaign_file = tiny(tmp_path, sigmas="[150]", assemblies=1)
+    out = tmp_path / "out"
+    proc = _start(campaign_file, out, "--workers", "1")
+    pid = None
+    for _ in range(300):
+        time.sleep(0.1)
+        pids = [p.parent.name for p in Path("/proc").glob("[0-9]*/comm") if _read(p) == "liggghts"
+                and str(out) in _read(p.parent / "cwd", link=True)]
+        if pids:
+            pid = int(pids[0])
+            break
+    assert pid is not None, "LIGGGHTS did not start"
+    os.kill(pid, signal.SIGKILL)
+    printed, err = proc.communicate(timeout=300)
+    assert proc.returncode == 1
+    assert "interrupted (killed by signal 9)" in printed + err
+    campaign = load_campaign(campaign_file, output=out)
+    (state,) = survey(campaign, plan_campaign(campaign))
+    assert state.status == "interrupted" and "signal 9" in state.reason
+    assert main(["campaign", "status", str(campaign_file), "--output", str(out)]) == 1
+    assert "interrupted" in capsys.readouterr().out
+    proc = _start(campaign_file, out)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    (state,) = survey(campaign, plan_campaign(campaign))
+    assert state.status == DONE
+
+
+def _read(path, link=False):
+    try:
+        return os.readlink(path) if link else path.read_text().strip()
+    except OSError:
+        return ""
+
+
+@pytest.mark.liggghts
+def test_two_campaign_processes_never_run_a_run_twice(tmp_path):
+    campaign_file = tiny(tmp_path, sigmas="[100, 200]", assemblies=2)
+    out = tmp_path / "out"
+    procs = [_start(campaign_file, out, "--workers", "1") for _ in range(2)]
+    for proc in procs:
+        _, err = proc.communicate(timeout=900)
+        assert proc.returncode == 0, err
+    records = [json.loads(p.read_text()) for p in (out / "runs").glob("*/run.json")]
+    assert len(records) == 4 and all(r["status"] == "complete" for r in records)
+    # each run directory holds one LIGGGHTS log of one run: its sentinel printed once
+    for record in (out / "runs").glob("*/screen.txt"):
+        assert record.read_text().count("ODEC_RUN_COMPLETE") == 1
+    assert len(pd.read_csv(out / "results.csv")) == 4
+
+
+@pytest.mark.liggghts
+def test_report_lists_angles_spread_and_dissertation_tables(tmp_path):
+    campaign_file = tiny(tmp_path, sigmas="[100, 200]", assemblies=2)
+    out = tmp_path / "out"
+    campaign = load_campaign(campaign_file, output=out)
+    states = run_campaign(campaign, plan_campaign(campaign), workers=2, progress=False)
+    assert all(s.status == DONE for s in states)
+    assert main(["campaign", "report", str(campaign_file), "--output", str(out)]) == 0
+    report = (out / "report" / "report.md").read_text()
+    angles = pd.read_csv(out / "report" / "angles.csv")
+    (row,) = angles.itertuples()
+    assert row.assemblies == 2 and np.isfinite(row.phi_peak_ci95_deg) and row.phi_peak_sd_deg >= 0
+    assert 5 < row.phi_peak_mean_deg < 60
+    assert "Dissertation table 7.2" in report and "25.0 - 26.6" in report and "118.04" in report
+    assert "Rounded particles" in report
+    html = (out / "report" / "report.html").read_text()
+    for png in ("envelopes.png", "curves-spheres-3d.png"):
+        assert (out / "report" / png).stat().st_size > 1000 and png in html
