@@ -3,7 +3,8 @@
 #   - LIGGGHTS 3.8 from Debian (apt-get install -y liggghts) when /usr/bin/liggghts is missing;
 #   - a virtual environment .venv with odec (editable) and its Python dependencies.
 #   --test: also what the test suite needs beyond odec itself: Debian's chromium (the shape-library site is
-#           opened in a headless browser).
+#           opened in a headless browser) and a single-node SLURM with accounting (slurm-wlm, munge, slurmdbd,
+#           MariaDB; scripts/slurm-local.sh, which the campaign tests use to start it).
 # Run from anywhere; it works on the repository it lives in. Needs root (or sudo) only for apt-get.
 set -euo pipefail
 for_tests=""
@@ -31,6 +32,9 @@ fi
 if [ -n "$for_tests" ] && ! command -v chromium >/dev/null 2>&1; then
     echo "install.sh: installing chromium for the site test (apt-get install -y chromium)" >&2
     apt_install chromium
+fi
+if [ -n "$for_tests" ]; then
+    as_root bash scripts/slurm-local.sh install
 fi
 
 python=""

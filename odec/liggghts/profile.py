@@ -65,10 +65,15 @@ class LiggghtsProfile:
         if self._version is None:
             # LIGGGHTS prints its version and then reads the (empty) input.
             proc = subprocess.run(
-                [self.binary, "-log", "none"], input="", capture_output=True, text=True, errors="replace", timeout=60
+                [self.binary, "-log", "none"], input="", capture_output=True, text=True, errors="replace", timeout=60,
+                env=liggghts_environment(),
             )
             lines = [l for l in proc.stdout.splitlines() if l.startswith("LIGGGHTS")]
-            self._version = lines[0].strip() if lines else proc.stdout.strip().splitlines()[0]
+            if not lines:
+                said = (proc.stdout + proc.stderr).strip().splitlines()
+                raise LiggghtsNotFoundError(f"{self.binary} did not start as LIGGGHTS (exit status {proc.returncode}): "
+                                            + (" / ".join(said[:3]) if said else "no output"))
+            self._version = lines[0].strip()
         return self._version
 
     def run(self, run_dir, script="in.liggghts", *, total_steps=None, timeout=None, progress=None):
@@ -80,7 +85,7 @@ class LiggghtsProfile:
         """
         run_dir = Path(run_dir)
         _update_run_json(run_dir, status="running", liggghts_version=self.version(), liggghts_binary=self.binary)
-        env = dict(os.environ, OMPI_MCA_plm_rsh_agent="", PYTHONUNBUFFERED="1")
+        env = liggghts_environment()
         started = time.monotonic()
         screen_path = run_dir / "screen.txt"
         last_step = 0
@@ -143,6 +148,17 @@ class LiggghtsProfile:
             raise
         _update_run_json(run_dir, status="complete", seconds=seconds, last_step=last_step, failure=None)
         return RunOutcome(run_dir=run_dir, seconds=seconds, sentinel_fields=outcome, steps=last_step)
+
+
+def liggghts_environment():
+    """The environment LIGGGHTS runs in: ours, without the variables of a SLURM job step or an MPI launcher.
+
+    Debian's LIGGGHTS is linked with Open MPI, which, seeing a SLURM step, believes srun launched it directly and
+    aborts (it was not built with SLURM's PMI). odec runs it as a serial singleton, so those variables are dropped.
+    """
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "PMI_", "PMIX_", "OMPI_"))}
+    env.update(OMPI_MCA_plm_rsh_agent="", PYTHONUNBUFFERED="1")
+    return env
 
 
 _RUNNING = {}  # pid -> Popen of every LIGGGHTS process this Python process is running

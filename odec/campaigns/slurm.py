@@ -1,0 +1,74 @@
+"""The SLURM executor: one job-array task per run, submitted and watched through submitit.
+
+Each task runs :func:`odec.campaigns.runner.execute_by_key` on a node: it re-reads the campaign file, finds its run
+by key, and runs it under the same run lock as a local campaign, so local and SLURM runs of one campaign can mix and
+resume each other. submitit needs SLURM accounting (``sacct``) to learn that a task died without a result.
+"""
+
+import functools
+import json
+import shutil
+import time
+from pathlib import Path
+
+from ..atomic import write_json_atomic
+from ..errors import InputError
+from .runner import execute_by_key
+
+POLL_S = 2.0
+
+
+def run_on_slurm(campaign, todo, *, stream):
+    """Submit ``todo`` as a job array and wait for it; failures are left in the run folders for the survey."""
+    try:
+        import submitit
+    except ImportError:
+        raise InputError("the slurm executor needs submitit: pip install 'odec[slurm]'") from None
+    if shutil.which("sbatch") is None:
+        raise InputError("the slurm executor needs SLURM here: sbatch was not found on PATH")
+    output = Path(campaign.output).resolve()
+    folder = output / "slurm"
+    executor = submitit.AutoExecutor(folder=folder / "%j", cluster="slurm")
+    parameters = {"timeout_min": campaign.slurm["time_min"], "mem_gb": campaign.slurm["mem_gb"],
+                  "cpus_per_task": campaign.slurm["cpus_per_task"], "slurm_array_parallelism": len(todo),
+                  "name": f"odec-{campaign.name}"}
+    if campaign.slurm["partition"]:
+        parameters["slurm_partition"] = campaign.slurm["partition"]
+    executor.update_parameters(**parameters)
+    task = functools.partial(execute_by_key, str(campaign.source), str(output))
+    jobs = executor.map_array(task, [run.key for run in todo])
+    labels = {job.job_id: run.label for job, run in zip(jobs, todo)}
+    write_json_atomic(folder / "jobs.json", {"jobs": [{"job_id": job.job_id, "key": run.key, "label": run.label}
+                                                      for job, run in zip(jobs, todo)]})
+    print(f"  submitted {len(jobs)} SLURM task(s): array {jobs[0].job_id.split('_')[0]}", file=stream, flush=True)
+    try:
+        last = None
+        while True:
+            finished = [job for job in jobs if job.done()]
+            line = f"  slurm: {len(finished)}/{len(jobs)} finished"
+            if line != last:
+                print(line, file=stream, flush=True)
+                last = line
+            if len(finished) == len(jobs):
+                break
+            time.sleep(POLL_S)
+    except KeyboardInterrupt:
+        for job in jobs:
+            job.cancel(check=False)
+        print(f"\ncampaign {campaign.name}: interrupted; {len(jobs)} SLURM task(s) cancelled, finished runs kept",
+              file=stream, flush=True)
+        raise
+    for job in jobs:
+        try:
+            job.result()
+        except Exception as error:  # submitit re-raises the task's error, or reports a task SLURM killed
+            message = str(error).strip().splitlines()
+            print(f"  {labels[job.job_id]} (SLURM {job.job_id}, {job.state}): {message[-1] if message else error}",
+                  file=stream, flush=True)
+    return jobs
+
+
+def job_records(campaign):
+    """The jobs of the last SLURM submission of a campaign (job id, key, label), or []."""
+    path = Path(campaign.output).resolve() / "slurm" / "jobs.json"
+    return json.loads(path.read_text())["jobs"] if path.exists() else []
