@@ -181,6 +181,7 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
           + (f", {len(busy)} running in another process" if busy else "") + f" -> {campaign.output}",
           file=stream, flush=True)
     executor = executor or campaign.executor
+    checked = {s.run.key: s for s in states if s.status == DONE}
     try:
         if todo:
             if executor == "slurm":
@@ -188,9 +189,14 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
 
                 run_on_slurm(campaign, todo, stream=stream)
             else:
-                _run_local(campaign, todo, workers=workers, profile=profile, progress=progress, stream=stream)
+                finished = _run_local(campaign, todo, workers=workers, profile=profile, progress=progress,
+                                      stream=stream)
+                checked.update((s.run.key, s) for s in finished if s.status == DONE)
     finally:
-        states = survey(campaign, runs)
+        # runs this process checked (done before, or just run and read) are not parsed again; the others may
+        # have been finished meanwhile by another process or a SLURM task
+        base = runs_dir(campaign)
+        states = [checked.get(run.key) or check_run(run, base / run.key) for run in runs]
         write_results(campaign, states)
     return states
 
@@ -222,6 +228,7 @@ def _run_local(campaign, todo, *, workers, profile, progress, stream):
                 board.finished(run.label, failed=state.status != DONE)
         return state
 
+    results = []
     with ThreadPoolExecutor(max_workers=min(workers, len(todo))) as pool:
         futures = {pool.submit(one, run) for run in todo}
         try:
@@ -229,6 +236,7 @@ def _run_local(campaign, todo, *, workers, profile, progress, stream):
                 finished, futures = wait(futures, timeout=1.0, return_when=FIRST_COMPLETED)
                 for future in finished:
                     state = future.result()
+                    results.append(state)
                     if state.status not in (DONE, BUSY):
                         print(f"  {state.run.label}: {state.status}: {state.reason}", file=stream, flush=True)
         except KeyboardInterrupt:
@@ -239,6 +247,7 @@ def _run_local(campaign, todo, *, workers, profile, progress, stream):
             print(f"\ncampaign {campaign.name}: interrupted; {stopped} running run(s) stopped and marked "
                   f"interrupted, finished runs kept", file=stream, flush=True)
             raise
+    return results
 
 
 def execute_by_key(campaign_file, output, key):

@@ -3,10 +3,13 @@
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import norm
+from statistics import NormalDist
 
 from ..errors import InputError
 from ..validation import positive_integer, positive_number
+
+
+_NORMAL = NormalDist()  # the standard library's; scipy.stats alone takes 1.4 s to import here
 
 
 @dataclass(frozen=True)
@@ -48,9 +51,9 @@ class Gradation:
         classes = positive_integer("gradation classes", classes)
         if cu == 1 or classes == 1:
             return cls((d50,), (1.0,))
-        s = np.log(cu) / (norm.ppf(0.6) - norm.ppf(0.1))
+        s = np.log(cu) / (_NORMAL.inv_cdf(0.6) - _NORMAL.inv_cdf(0.1))
         edges = np.linspace(-span, span, classes + 1)
-        fractions = np.diff(norm.cdf(edges))
+        fractions = np.diff([_NORMAL.cdf(float(e)) for e in edges])
         centres = 0.5 * (edges[1:] + edges[:-1])
         sizes = d50 * np.exp(s * centres)
         return cls(tuple(sizes.tolist()), tuple((fractions / fractions.sum()).tolist()))

@@ -446,7 +446,9 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "approach_max_chunks": int(2.0 * (zplaten0 - zbot) / (APPROACH_SPEED * d.timestep_s) / 200) + 10,
         "vservo": vservo, "servo_gain": SERVO_GAIN[settings.contact_model],
         "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
-        "nhist": d.history_every, "nthermo": max(100, d.shear_steps // 100),
+        # thermo output costs about 4 ms each here (it reduces over every grain and mesh): 20 per stage is
+        # plenty for progress, 100 cost 17 % of a 300-sphere shear stage
+        "nhist": d.history_every, "nthermo": max(1000, d.shear_steps // 20),
         "cons_chunk": cons_chunk, "cons_max_chunks": max(10, cons_budget_steps // cons_chunk),
         "force_tol": 0.02, "ke_tol": 1e-4,
         "ntry_mc": 1000000 if two_d else 10000,  # Monte Carlo points for the insertion region's volume
@@ -616,6 +618,9 @@ def _particles_text(s, shape, seeds):
         lines.append("variable        ke_grains equal c_ke_sph")
         lines.append('variable        dump_columns string "id type x y z radius"')
     else:
+        # spatial sorting of atoms (LIGGGHTS' default, every 1000 steps) speeds plain spheres up by about 10 %; it
+        # slowed the Daytona clumps down by 15 %, so clumps keep their insertion order
+        lines.append("atom_modify     sort 0 0.0")
         lines.append("fix             integrate all multisphere")
         lines.append("compute         ke_ms all ke/multisphere")
         lines.append("variable        ke_grains equal c_ke_ms")
