@@ -48,7 +48,7 @@ def test_dump_custom_with_multisphere_mol(data_dir):
 
 def test_dump_frame_cut_mid_row_raises(data_dir):
     text = gzip.decompress((data_dir / "clump_run" / "final.dump.gz").read_bytes()).decode()
-    with pytest.raises(ParseError, match="announces|values for"):
+    with pytest.raises(ParseError, match="announces|values for|middle of a line"):
         parse_dump_custom(text[: len(text) // 2])
 
 

@@ -28,7 +28,7 @@ COLUMNS_2D = {
     "circularity": "4 pi A / P^2 (equation 2.1), 1 for a circle",
     "roughness": "perimeter / convex perimeter (equation 2.5), >= 1",
     "convexity": "area / convex-hull area, <= 1",
-    "shape_factor_pct": "Sukumaran & Ashmawy shape factor SF (equation 2.2), 0 circle .. 100 flat",
+    "shape_factor_pct": "Sukumaran & Ashmawy shape factor SF (equation 2.2), 0 circle, 100 flat; above 100 only for strongly concave outlines (at most 400)",
     "angularity_factor_pct": "Sukumaran & Ashmawy angularity factor AF (equation 2.3), 0 for a circle",
     "roundness": "Wadell roundness: mean corner radius / inscribed radius, (0, 1]",
     "corners": "corners counted for the roundness",

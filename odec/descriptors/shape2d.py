@@ -133,6 +133,8 @@ def shape_factor(outline, *, sides=EQUIVALENT_POLYGON_SIDES):
     The outline becomes an equivalent polygon of ``sides`` equal arc-length sides starting at the point furthest from
     the centroid; the distortion angle of side i is its direction minus that of side i of a circle traversed the same
     way, offset by their median (the offset that minimises the sum). SF = sum |alpha_i| / (N x 45 deg) x 100.
+    The normalisation makes a flat grain 100; a strongly concave outline can exceed it (each |alpha_i| is at most
+    180 deg, so SF is at most 400).
     """
     return sukumaran_factors(outline, sides=sides)[0]
 

@@ -105,6 +105,55 @@ def grain_from_mask(mask, pixel_size_mm, *, source="", label=1, min_pixels=MIN_G
     return Grain2D(cropped, h, origin=origin, source=str(source), label=int(label))
 
 
+def self_intersection(x, y, *, chunk=256):
+    """The first pair of edges (i, j) of the closed polygon (x, y) that cross, touch or overlap, or None.
+
+    Edge i runs from point i to point i + 1. Adjacent edges may only share their common point: an edge that doubles
+    back along the previous one counts as an overlap.
+    """
+    p = np.column_stack([x, y]).astype(float)
+    q = np.roll(p, -1, axis=0)
+    n = len(p)
+    scale = float(np.ptp(p, axis=0).max()) or 1.0
+    eps = 1e-12 * scale * scale
+
+    def orient(a, b, c):
+        return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
+
+    def on_segment(a, b, c):  # c collinear with a-b lies within its bounding box
+        return ((np.minimum(a[..., 0], b[..., 0]) - 1e-12 * scale <= c[..., 0])
+                & (c[..., 0] <= np.maximum(a[..., 0], b[..., 0]) + 1e-12 * scale)
+                & (np.minimum(a[..., 1], b[..., 1]) - 1e-12 * scale <= c[..., 1])
+                & (c[..., 1] <= np.maximum(a[..., 1], b[..., 1]) + 1e-12 * scale))
+
+    # adjacent edges: doubling back
+    nxt = np.roll(q, -1, axis=0)
+    back = (np.abs(orient(p, q, nxt)) <= eps) & (np.einsum("ij,ij->i", q - p, nxt - q) < 0)
+    if back.any():
+        i = int(np.argmax(back))
+        return i, (i + 1) % n
+    lo, hi = np.minimum(p, q) - 1e-12 * scale, np.maximum(p, q) + 1e-12 * scale
+    for start in range(0, n, chunk):
+        rows = np.arange(start, min(start + chunk, n))
+        i, j = rows[:, None], np.arange(n)[None, :]
+        # only pairs of non-adjacent edges whose bounding boxes overlap can meet
+        near = ((j > i + 1) & ~((i == 0) & (j == n - 1))
+                & (lo[i, 0] <= hi[j, 0]) & (lo[j, 0] <= hi[i, 0]) & (lo[i, 1] <= hi[j, 1]) & (lo[j, 1] <= hi[i, 1]))
+        ii, jj = np.nonzero(near)
+        if ii.size == 0:
+            continue
+        ii = rows[ii]
+        a, b, c, d = p[ii], q[ii], p[jj], q[jj]
+        o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
+        proper = (o1 * o2 < 0) & (o3 * o4 < 0)
+        touch = ((np.abs(o1) <= eps) & on_segment(a, b, c)) | ((np.abs(o2) <= eps) & on_segment(a, b, d)) | (
+            (np.abs(o3) <= eps) & on_segment(c, d, a)) | ((np.abs(o4) <= eps) & on_segment(c, d, b))
+        hit = np.nonzero(proper | touch)[0]
+        if hit.size:
+            return int(ii[hit[0]]), int(jj[hit[0]])
+    return None
+
+
 def grain_from_outline(x_mm, y_mm, pixel_size_mm, *, source="", label=1):
     """One grain from a closed outline (x, y in mm, either direction, last point need not repeat the first).
 
@@ -121,13 +170,18 @@ def grain_from_outline(x_mm, y_mm, pixel_size_mm, *, source="", label=1):
         raise InputError(f"{name}: x and y differ in length ({x.size} and {y.size})")
     if x.size and not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
         raise InputError(f"{name} holds NaN or infinite coordinates")
-    if x.size > 1 and x[0] == x[-1] and y[0] == y[-1]:
-        x, y = x[:-1], y[:-1]
+    if x.size > 1:  # repeated consecutive points (and a last point repeating the first) carry no edge
+        keep = (x != np.roll(x, 1)) | (y != np.roll(y, 1))
+        x, y = x[keep], y[keep]
     if x.size < 3:
         raise InputError(f"{name} needs at least 3 distinct points, got {x.size}")
     signed_area = 0.5 * (np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
     if not abs(signed_area) > 0:
         raise InputError(f"{name} encloses no area")
+    crossing = self_intersection(x, y)
+    if crossing is not None:
+        raise InputError(f"{name} crosses itself (edges {crossing[0] + 1} and {crossing[1] + 1}): a grain outline "
+                         f"is a simple closed curve")
     px, py = x / h, y / h
     pad = 3
     x0, y0 = np.floor(px.min()) - pad, np.floor(py.min()) - pad

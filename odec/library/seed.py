@@ -1,5 +1,6 @@
 """The built-in rows of a new library: the sands of tables 3.1, 5.2-5.4 and 7.4, and the clumps of tables 7.5-7.8."""
 
+import functools
 from dataclasses import replace
 
 from ..clumps.builtin import BUILTIN_CLUMPS
@@ -18,6 +19,7 @@ def clump_row(shape, *, sample, method, settings, settings_sha256, coverage_targ
             "source": source}
 
 
+@functools.lru_cache(maxsize=1)
 def builtin_rows():
     """{"samples": [...], "aliases": {...}, "facts": [...], "clumps": [...]} for :meth:`ShapeLibrary._seed_builtin`."""
     from ..shear.setup import GrainShape

@@ -1,11 +1,14 @@
 """Readers of what LIGGGHTS writes: log thermo blocks, ``fix print`` histories, ``dump custom`` and ``dump local``.
 
 They need no run and no binary: each takes a path (or text) and returns pandas DataFrames. A file cut short
-(a dump frame with fewer rows than it announced, a history row with a missing column) raises ParseError naming the
-file and line; nothing is silently shortened.
+(a dump frame with fewer rows than it announced, a history row with a missing column, a last line without its
+newline) raises ParseError naming the file and line; nothing is silently shortened. A file cut exactly between two
+records reads as the records it holds: whoever knows how many there should be checks the count
+(:func:`odec.shear.run.read_shear_test` does, exactly).
 """
 
 import gzip
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,8 +18,22 @@ import pandas as pd
 from ..errors import ParseError
 
 
+_BINARY = re.compile(r"[\x00-\x08\x0e-\x1f\x7f]")
+
+
 def _read_text(source):
-    """Text of a path (plain or .gz) or of a string holding the text itself; returns (text, name)."""
+    """Text of a path (plain or .gz) or of a string holding the text itself; returns (text, name).
+
+    Refuses binary data (control characters LIGGGHTS never writes) with ParseError."""
+    text, name = _raw_text(source)
+    bad = _BINARY.search(text)
+    if bad:
+        line = text.count("\n", 0, bad.start()) + 1
+        raise ParseError(f"{name}, line {line}: binary data ({bad.group()!r}), not a LIGGGHTS text file")
+    return text, name
+
+
+def _raw_text(source):
     if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source):
         path = Path(source)
         try:
@@ -35,6 +52,16 @@ def _read_text(source):
     return source, "<text>"
 
 
+def _complete_lines(text, name):
+    """The lines of a data file, refusing one whose last line was cut (no final newline): a cut number still
+    parses, as a wrong value."""
+    if text and not text.endswith("\n"):
+        lines = text.splitlines()
+        raise ParseError(f"{name}, line {len(lines)}: the file ends in the middle of a line "
+                         f"({lines[-1][:40]!r}): it was cut while being written")
+    return text.splitlines()
+
+
 def _numbers(fields, name, number):
     try:
         return [float(f) for f in fields]
@@ -45,13 +72,17 @@ def _numbers(fields, name, number):
 def parse_log_thermo(source):
     """Thermo blocks of a LIGGGHTS log, one DataFrame per ``run``, columns named as in the header row.
 
-    A block whose run was cut off (no ``Loop time`` line) is returned too, with ``df.attrs["complete"] = False``.
+    A block whose run was cut off (no ``Loop time`` line) is returned too, with ``df.attrs["complete"] = False``;
+    a last line cut mid-way (no final newline) is not read as a row.
     """
     text, name = _read_text(source)
     blocks = []
     header = None
     rows = []
-    for number, line in enumerate(text.splitlines(), start=1):
+    lines = text.splitlines()
+    if text and not text.endswith("\n"):
+        lines = lines[:-1]
+    for number, line in enumerate(lines, start=1):
         fields = line.split()
         if fields[:1] == ["Step"]:
             header, rows = fields, []
@@ -85,7 +116,7 @@ def _thermo_frame(header, rows, *, complete):
 def parse_fix_print(source):
     """A ``fix print ... title "a b c" file F`` history: DataFrame with the title's column names."""
     text, name = _read_text(source)
-    lines = text.splitlines()
+    lines = _complete_lines(text, name)
     if not lines:
         raise ParseError(f"{name} is empty: no history header")
     columns = lines[0].lstrip("#").split()
@@ -116,7 +147,7 @@ class DumpFrame:
 
 def _parse_dump(source, count_item, data_item):
     text, name = _read_text(source)
-    lines = text.splitlines()
+    lines = _complete_lines(text, name)
     frames = []
     i = 0
 
@@ -148,7 +179,11 @@ def _parse_dump(source, count_item, data_item):
         for _ in range(3):
             if i >= len(lines):
                 raise ParseError(f"{name}: file ends inside the box bounds of step {step}")
-            box.append(_numbers(lines[i].split()[:2], name, i + 1))
+            bounds = lines[i].split()[:2]
+            if len(bounds) != 2:
+                raise ParseError(f"{name}, line {i + 1}: a box bound needs a low and a high value, got "
+                                 f"{lines[i]!r}")
+            box.append(_numbers(bounds, name, i + 1))
             i += 1
         if i >= len(lines) or not lines[i].startswith(data_item):
             raise ParseError(f"{name}, line {i + 1}: expected {data_item!r}")

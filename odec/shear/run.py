@@ -129,9 +129,13 @@ def read_shear_test(run_dir, shape):
     v = params["liggghts_variables"]
     L, W, zbot = v["L"], v["W"], v["zbot"]
     raw = parse_fix_print(run_dir / "shear.txt")
-    expected_rows = params["derived"]["shear_steps"] // params["derived"]["history_every"]
-    if len(raw) < 0.95 * expected_rows:
-        raise ParseError(f"shear history has {len(raw)} rows, expected about {expected_rows}")
+    dumps = {}
+    for name in ("consolidated.dump", "final.dump", "consolidated_pairs.dump", "final_pairs.dump"):
+        frames = (parse_dump_local if "pairs" in name else parse_dump_custom)(run_dir / name)
+        if len(frames) != 1:
+            raise ParseError(f"{run_dir / name} holds {len(frames)} frames, not 1")
+        dumps[name] = frames[0]
+    _check_history(raw, dumps["consolidated.dump"].step, dumps["final.dump"].step, params, run_dir)
     history = analysis.shear_history(raw, length_m=L, width_m=W)
     summary = analysis.strength_summary(history)
     states, frames = [], []
@@ -140,8 +144,11 @@ def read_shear_test(run_dir, shape):
         ("consolidated.dump", "consolidated_pairs.dump", raw["zplaten_m"].iloc[0], 0.0),
         ("final.dump", "final_pairs.dump", raw["zplaten_m"].iloc[-1], raw["disp_m"].iloc[-1]),
     ):
-        atoms = parse_dump_custom(run_dir / atoms_file)[-1].data
-        pairs = parse_dump_local(run_dir / pairs_file)[-1].data
+        atoms = dumps[atoms_file].data
+        pairs = dumps[pairs_file].data
+        if len(atoms) != dumps["consolidated.dump"].data.shape[0]:
+            raise ParseError(f"{run_dir / atoms_file} holds {len(atoms)} spheres, the consolidated sample "
+                             f"{dumps['consolidated.dump'].data.shape[0]}")
         escaped = analysis.escaped_grains(atoms, length_m=L, width_m=W, zbot_m=zbot, zplaten_m=z_platen,
                                           displacement_m=disp)
         if escaped:
@@ -163,6 +170,21 @@ def read_shear_test(run_dir, shape):
     screen = (run_dir / "screen.txt").read_text(errors="replace")
     steady = re.findall(r"ODEC_CONSOLIDATED stage=test steady=(\d)", screen)
     return ShearTestResult(sigma, summary, states[0], states[1], history, run_dir, steady=steady[-1:] == ["1"])
+
+
+def _check_history(raw, start_step, end_step, params, run_dir):
+    """The shear history must hold exactly the rows ``fix print`` writes: one per multiple of its interval after the
+    consolidated state up to the final one. A history cut short, or with a row missing, is refused."""
+    every = params["derived"]["history_every"]
+    if end_step - start_step != params["derived"]["shear_steps"]:
+        raise ParseError(f"{run_dir}: the final dump is {end_step - start_step} steps after the consolidated one, "
+                         f"not the {params['derived']['shear_steps']} shear steps")
+    expected = np.arange((start_step // every + 1) * every, end_step + 1, every)
+    steps = raw["step"].to_numpy() if "step" in raw else np.array([])
+    if len(steps) != len(expected) or not np.array_equal(steps, expected):
+        raise ParseError(f"{run_dir / 'shear.txt'}: {len(steps)} history rows, expected {len(expected)} (every "
+                         f"{every} steps from {expected[0] if len(expected) else start_step} to {end_step}); "
+                         f"the history is incomplete")
 
 
 _INSERTED = re.compile(r"inserted (\d+) particle templates")
