@@ -39,9 +39,14 @@ def test_2d_input_set_confines_the_layer():
     assert params["layer_width_m"] == pytest.approx(LAYER_WIDTH_FACTOR * d_max)
     assert "planes.stl" in files and "fix             planes all mesh/surface file planes.stl type 3" in files[
         "walls.in"]
-    assert "fflag on off on tflag off on off" in files["particles.in"]
+    # a disc is a plain sphere whose out-of-plane force is zeroed after every wall fix
+    assert "particletemplate/sphere" in files["particles.in"] and "nve/sphere" in files["particles.in"]
+    assert params["liggghts_variables"]["planar"] == 1
+    assert files["in.shear"].count('"${planar} == 1"') == 2
     assert "orientation template" in files["walls.in"] and "all_in no" in files["walls.in"]
-    assert "nspheres 2" in files["particles.in"]  # a disc is two coincident spheres
+    clump = make_input_set(settings, load_shape("daytona-beach-2d-2", dimension=2)[0])
+    assert "fflag on off on tflag off on off" in clump.files["particles.in"]
+    assert clump.parameters["liggghts_variables"]["planar"] == 0
     v = params["liggghts_variables"]
     assert v["fill_yhi"] - v["fill_ylo"] == pytest.approx(1e-5)
     # centres a bounding radius from the bottom and the end walls: no grain may be inserted through them

@@ -452,6 +452,8 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "cons_chunk": cons_chunk, "cons_max_chunks": max(10, cons_budget_steps // cons_chunk),
         "force_tol": 0.02, "ke_tol": 1e-4,
         "ntry_mc": 1000000 if two_d else 10000,  # Monte Carlo points for the insertion region's volume
+        # quasi-2D discs are plain spheres whose out-of-plane force is zeroed (fix setforce, see the template)
+        "planar": int(two_d and shape.is_sphere),
     }
     files = {
         "in.shear": template_text("shear3d.in"),
@@ -475,14 +477,10 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     if two_d:
         files["planes.stl"] = stl.format_ascii_stl(
             stl.side_planes(params["xlo"], params["xhi"], -W / 2, W / 2, params["zlo"], params["zhi"]), "planes")
-    if not shape.is_sphere or two_d:
+    if not shape.is_sphere:
         for member, file_name in zip(shape.members, _clump_files(shape)):
-            # LIGGGHTS refuses a one-sphere multisphere template: a disc is two coincident spheres (mass and
-            # inertia are given explicitly, so the pair weighs what one sphere does)
-            centres, radii = ((np.repeat(member.centres, 2, axis=0), np.repeat(member.radii, 2)) if member.is_sphere
-                              else (member.centres, member.radii))
             files[file_name] = format_multisphere(
-                centres, radii,
+                member.centres, member.radii,
                 comment=f"odec: clump {member.name}, normalised to equivalent diameter 1, centre of mass at origin")
         if source_clump_text is not None:
             files["clump_source.multisphere"] = source_clump_text
@@ -595,7 +593,7 @@ def _particles_text(s, shape, seeds):
         member = shape.members[i]
         name = f"pts{k + 1}"
         names.append(name)
-        if member.is_sphere and s.dimension == 3:
+        if member.is_sphere:
             lines.append(f"fix             {name} all particletemplate/sphere {seeds[k]} atom_type 1 "
                          f"density constant {rho} radius constant {_liggghts_number(float(0.5 * size))}")
         else:
@@ -612,7 +610,7 @@ def _particles_text(s, shape, seeds):
     weights = " ".join(f"{n} {_liggghts_number(w)}" for n, (_, _, w) in zip(names, templates))
     lines.append(f"fix             grains all particledistribution/discrete {seeds[len(templates)]} {len(templates)} "
                  f"{weights}")
-    if shape.is_sphere and s.dimension == 3:
+    if shape.is_sphere:
         lines.append("fix             integrate all nve/sphere")
         lines.append("compute         ke_sph all ke")
         lines.append("variable        ke_grains equal c_ke_sph")
