@@ -4,7 +4,6 @@ slurmctld and slurmd on this machine; the campaign's runs go through submitit as
 import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd

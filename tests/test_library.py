@@ -15,7 +15,7 @@ from pathlib import Path
 import imageio.v3 as iio
 import numpy as np
 import pytest
-from skimage.draw import ellipse, polygon
+from skimage.draw import ellipse
 
 from odec.cli import main
 from odec.errors import InputError

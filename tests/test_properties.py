@@ -9,8 +9,6 @@ import string
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
 
 from odec.errors import OdecError
 

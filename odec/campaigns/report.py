@@ -184,7 +184,11 @@ def write_report(campaign, states):
              f"{campaign.assemblies} assemblies (seeds {campaign.first_seed}-"
              f"{campaign.first_seed + campaign.assemblies - 1}). φ is the envelope through the origin of each "
              f"assembly's peak stresses; the spread is over assemblies. 2D stresses are force per unit length over "
-             f"the layer's width.")
+             f"the layer's width. Samples: "
+             + "; ".join(f"{d}D {box['grains']} grains in a {box['length_mm']:g}"
+                         + (f" x {box['width_mm']:g}" if d == 3 else "") + " mm box"
+                         for d, box in ((3, campaign.box), (2, campaign.box_2d)) if d in campaign.dimensions)
+             + " (the dissertation: 800 grains in 4 x 4 mm in 3D, table 7.2; 416 in 12 mm in 2D, table 7.1).")
     md = [f"# Campaign {campaign.name}", "", intro, ""]
     page = [f"<h1>Campaign {html.escape(campaign.name)}</h1>", f"<p>{html.escape(intro).replace('**', '')}</p>"]
     for title, head, rows in sections:

@@ -627,6 +627,10 @@ def _particles_text(s, shape, seeds):
 
 
 def run_key(settings, shape):
-    """A short hash of everything that defines a run (settings and shape), stable across sessions."""
-    payload = json.dumps({"settings": settings.as_dict(), **shape.fingerprint()}, sort_keys=True)
+    """A short hash of everything that defines a run (settings, shape and the LIGGGHTS scripts), stable across
+    sessions."""
+    # the LIGGGHTS scripts are part of what defines a run: results of an older script are not this run's
+    scripts = hashlib.sha256((template_text("shear3d.in") + template_text("consolidate.in")).encode()).hexdigest()
+    payload = json.dumps({"settings": settings.as_dict(), **shape.fingerprint(), "scripts": scripts},
+                         sort_keys=True)
     return hashlib.sha256(payload.encode()).hexdigest()[:12]
