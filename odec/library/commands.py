@@ -95,9 +95,8 @@ def cmd_add(args):
                            progress=print_progress, create_sample=create)
         if new:
             print(f"new sample {args.sample!r}")
-        for source, label, size, reason, _ in ((s.source, s.label, s.size, s.reason, s.bbox)
-                                               for s in report.skipped_regions):
-            print(f"skipped region {label} of {source} ({size} px/voxels): {reason}")
+        for region in report.skipped_regions:
+            print(f"skipped region {region.label} of {region.source} ({region.size} px/voxels): {region.reason}")
         for source, label, reason in report.failed:
             print(f"failed: {source}#{label}: {reason}", file=sys.stderr)
         print(f"{args.sample}: {len(report.added)} grain(s) added or completed, {len(report.unchanged)} already in "

@@ -137,6 +137,14 @@ def load_file(path, settings):
     return 3, grains, skipped
 
 
+def equivalent_diameter_mm(grain, dimension):
+    """Diameter (mm) of the circle (2D) or sphere (3D) of the grain's area or volume."""
+    n = int(grain.mask.sum())
+    if dimension == 2:
+        return 2.0 * math.sqrt(n * grain.pixel_size_mm ** 2 / math.pi)
+    return (6.0 * n * grain.voxel_size_mm ** 3 / math.pi) ** (1.0 / 3.0)
+
+
 def analyse_grain(grain, dimension, settings):
     """(descriptors dict, clump row) of one grain: every descriptor of its dimension and an ODEC clump.
 
@@ -162,18 +170,11 @@ def analyse_grain(grain, dimension, settings):
     name = f"{grain.name}"
     shape = (GrainShape.from_discs(name, centres, radii) if dimension == 2
              else GrainShape.from_spheres(name, centres, radii))
-    n = int(grain.mask.sum())
-    d_eq = (2.0 * math.sqrt(n * h * h / math.pi) if dimension == 2
-            else (6.0 * n * h ** 3 / math.pi) ** (1.0 / 3.0))
     clump = clump_row(shape, sample=None, method=clump_settings["method"], settings=clump_settings,
                       settings_sha256=settings_hash(clump_settings), coverage_target=result.target,
                       coverage_achieved=float(result.coverage), source=f"odec, from {grain.name}",
-                      equivalent_diameter_mm=d_eq)
+                      equivalent_diameter_mm=equivalent_diameter_mm(grain, dimension))
     return descriptors, clump
-
-
-def _analyse_job(grain, dimension, settings):
-    return analyse_grain(grain, dimension, settings)
 
 
 def add_files(library, sample, paths, settings=None, *, workers=1, progress=None, create_sample=None):
@@ -223,10 +224,8 @@ def add_files(library, sample, paths, settings=None, *, workers=1, progress=None
             report.unchanged.append((grain_id, path.name, grain.label))
             continue
         h = grain.pixel_size_mm if dimension == 2 else grain.voxel_size_mm
-        n = int(grain.mask.sum())
-        d_eq = (2.0 * math.sqrt(n * h * h / math.pi) if dimension == 2
-                else (6.0 * n * h ** 3 / math.pi) ** (1.0 / 3.0))
-        todo.append((grain, GrainRecord(dimension, grain.mask, h, d_eq, path.name, digest, int(grain.label),
+        todo.append((grain, GrainRecord(dimension, grain.mask, h, equivalent_diameter_mm(grain, dimension),
+                                        path.name, digest, int(grain.label),
                                         tuple(int(v) for v in grain.origin), load_settings, load_hash,
                                         descriptor_set)))
     total = len(todo)
@@ -258,7 +257,7 @@ def add_files(library, sample, paths, settings=None, *, workers=1, progress=None
             store(record, outcome)
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_analyse_job, grain, record.dimension, settings): record for grain, record in todo}
+            futures = {pool.submit(analyse_grain, grain, record.dimension, settings): record for grain, record in todo}
             try:
                 for future in as_completed(futures):
                     record = futures[future]
