@@ -5,7 +5,6 @@ Every check calls public odec functions through :func:`guarded`: odec's own erro
 exception a :class:`Crash`. A returned result must keep its invariants (assertions).
 """
 
-import json
 import math
 import os
 from pathlib import Path
@@ -225,17 +224,22 @@ def check_row_2d(row):
             assert not math.isinf(value), f"{column} is infinite"
 
 
-def check_2d_mask(mask):
+def _check_described(grain):
+    """A loaded 2D grain (or REFUSED) described: the row keeps its ranges, or odec refuses it."""
     from odec.descriptors.describe import describe_grain2d
-    from odec.grains.grain2d import grain_from_mask
 
-    grain = guarded(grain_from_mask, mask, 0.01, expected=InputError)
     if grain is REFUSED:
         return REFUSED
     result = guarded(describe_grain2d, grain, expected=InputError)
     if result is not REFUSED:
         check_row_2d(result.row)
     return result
+
+
+def check_2d_mask(mask):
+    from odec.grains.grain2d import grain_from_mask
+
+    return _check_described(guarded(grain_from_mask, mask, 0.01, expected=InputError))
 
 
 def _check_clump(mask, dimension):
@@ -271,17 +275,10 @@ def check_3d_mask(mask):
 
 
 def check_outline(outline):
-    from odec.descriptors.describe import describe_grain2d
     from odec.grains.grain2d import grain_from_outline
 
     x, y = outline
-    grain = guarded(grain_from_outline, x, y, 0.02, expected=InputError)
-    if grain is REFUSED:
-        return REFUSED
-    result = guarded(describe_grain2d, grain, expected=InputError)
-    if result is not REFUSED:
-        check_row_2d(result.row)
-    return result
+    return _check_described(guarded(grain_from_outline, x, y, 0.02, expected=InputError))
 
 
 def check_clump_text(text):
@@ -404,9 +401,6 @@ def corrupt_cases(text):
     cases.append(("binary garbage", bytes(rng.integers(0, 256, 2000, dtype=np.uint8)).decode("latin-1")))
     return cases
 
-
-def to_json_safe(value):
-    return json.loads(json.dumps(value, default=str))
 
 
 # -- parsers ------------------------------------------------------------------------------------------------------

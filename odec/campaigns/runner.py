@@ -58,8 +58,10 @@ def run_lock(run_dir):
         os.close(fd)
 
 
-def check_run(run, run_dir):
-    """The :class:`RunState` of one run from what its directory holds (reads, never writes)."""
+def check_run(run, run_dir, *, lock_held=False):
+    """The :class:`RunState` of one run from what its directory holds (reads, never writes).
+
+    ``lock_held``: the caller holds the run's lock, so nobody else can be running it."""
     from ..shear.run import read_shear_test
 
     record_path = run_dir / "run.json"
@@ -80,10 +82,11 @@ def check_run(run, run_dir):
         return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"))
     if status in ("failed", "interrupted"):
         return RunState(run, status, record.get("failure") or status)
-    with run_lock(run_dir) as mine:
-        if not mine:
-            return RunState(run, RUNNING, "running in another process")
-    if status in ("running",):
+    if not lock_held:
+        with run_lock(run_dir) as mine:
+            if not mine:
+                return RunState(run, RUNNING, "running in another process")
+    if status == "running":
         return RunState(run, INTERRUPTED, "its process died while it ran")
     return RunState(run, PENDING)
 
@@ -106,7 +109,7 @@ def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
     with run_lock(run_dir) as mine:
         if not mine:
             return RunState(run, BUSY, "running in another process")
-        state = check_run(run, run_dir)
+        state = check_run(run, run_dir, lock_held=True)
         if state.status == DONE:
             return state
         for child in run_dir.iterdir():

@@ -6,7 +6,6 @@ resume each other. submitit needs SLURM accounting (``sacct``) to learn that a t
 """
 
 import functools
-import json
 import shutil
 import time
 from pathlib import Path
@@ -66,9 +65,3 @@ def run_on_slurm(campaign, todo, *, stream):
             print(f"  {labels[job.job_id]} (SLURM {job.job_id}, {job.state}): {message[-1] if message else error}",
                   file=stream, flush=True)
     return jobs
-
-
-def job_records(campaign):
-    """The jobs of the last SLURM submission of a campaign (job id, key, label), or []."""
-    path = Path(campaign.output).resolve() / "slurm" / "jobs.json"
-    return json.loads(path.read_text())["jobs"] if path.exists() else []

@@ -49,9 +49,7 @@ def size_shape_of(library, sample_id, dimension):
     """("relationship" | "no relationship" | "no relationship (assumed)", note) for a sample's grains."""
     from ..stats import size_shape_verdict
 
-    sets = [r[0] for r in library.db.execute(
-        "SELECT DISTINCT d.descriptor_set FROM descriptors d JOIN grains g ON g.id = d.grain_id WHERE g.sample_id = ? "
-        "AND g.dimension = ? ORDER BY d.descriptor_set", (sample_id, dimension))]
+    sets = library.descriptor_sets(sample_id, dimension=dimension)
     table = library.descriptor_table(sample_id, sets[0]) if sets else None
     if table is None or len(table) < MIN_GRAINS_FOR_VERDICT:
         n = 0 if table is None else len(table)

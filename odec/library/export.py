@@ -35,10 +35,7 @@ def library_tables(library, sample=None):
         facts += [{"sample": name, **f} for f in library.facts(sid)]
         grains += [{"sample": name, **{k: v for k, v in g.items() if k != "sample_id"}} for g in library.grains(sid)]
         for dimension, sink in ((2, d2), (3, d3)):
-            sets = [r[0] for r in library.db.execute(
-                "SELECT DISTINCT d.descriptor_set FROM descriptors d JOIN grains g ON g.id = d.grain_id "
-                "WHERE g.sample_id = ? AND g.dimension = ?", (sid, dimension))]
-            for descriptor_set in sets:
+            for descriptor_set in library.descriptor_sets(sid, dimension=dimension):
                 table = library.descriptor_table(sid, descriptor_set)
                 table.insert(0, "descriptor_set", descriptor_set)
                 table.insert(0, "sample", name)

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..atomic import save_figure_atomic, write_text_atomic
 from .assembly import slug
-from .export import library_tables, multisphere_text, write_tables
+from .export import TABLES, library_tables, multisphere_text, write_tables
 
 GALLERY_GRAINS = 24
 
@@ -175,7 +175,7 @@ def write_site(library, out_dir, *, progress=None):
                      index_rows)
             + "\n<h2>Downloads</h2>\n<ul>"
             + "".join(f"<li><a href=\"downloads/{t}.csv\">{t}.csv</a></li>" for t in
-                      ("samples", "facts", "grains", "descriptors_2d", "descriptors_3d", "clumps", "clump_spheres"))
+                      TABLES)
             + "</ul>")
     (tmp / "index.html").write_text(_page("odec particle shape library", body))
     if out.exists():
@@ -189,9 +189,7 @@ def _sample_page(library, row, folder, name):
     rel = f"{name}/"
     _gradation_plot(row, folder / "gradation.png")
     facts = library.facts(sid)
-    sets = [r[0] for r in library.db.execute(
-        "SELECT DISTINCT d.descriptor_set FROM descriptors d JOIN grains g ON g.id = d.grain_id WHERE "
-        "g.sample_id = ? ORDER BY d.descriptor_set", (sid,))]
+    sets = library.descriptor_sets(sid)
     table = library.descriptor_table(sid, sets[0]) if sets else None
     _descriptor_plot(row, table, facts, folder / "descriptors.png")
     write_tables(library_tables(library, row["name"]), folder / "downloads")
@@ -233,5 +231,5 @@ def _sample_page(library, row, folder, name):
         parts.append("</div>")
     parts.append("<h2>Downloads</h2><ul>" + "".join(
         f"<li><a href=\"{rel}downloads/{t}.csv\">{t}.csv</a></li>" for t in
-        ("samples", "facts", "grains", "descriptors_2d", "descriptors_3d", "clumps", "clump_spheres")) + "</ul>")
+        TABLES) + "</ul>")
     return _page(f"{row['name']} - odec particle shape library", "\n".join(parts))

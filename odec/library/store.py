@@ -446,6 +446,16 @@ class ShapeLibrary:
             raise InputError(f"no grain {grain_id} in library {str(self.path)!r}")
         return decode_mask(row["mask_shape"], row["mask"])
 
+    def descriptor_sets(self, sample_id, *, dimension=None):
+        """The descriptor sets (e.g. "2d", "3d-sh20") computed for a sample's grains, sorted."""
+        sql = ("SELECT DISTINCT d.descriptor_set FROM descriptors d JOIN grains g ON g.id = d.grain_id "
+               "WHERE g.sample_id = ?")
+        args = [sample_id]
+        if dimension is not None:
+            sql += " AND g.dimension = ?"
+            args.append(int(dimension))
+        return [r[0] for r in self.db.execute(sql + " ORDER BY d.descriptor_set", args)]
+
     def descriptor_table(self, sample_id, descriptor_set):
         """A DataFrame of one descriptor set for a sample's grains (grain id, source, then the values)."""
         import pandas as pd
