@@ -99,3 +99,12 @@ def test_2d_clumps_are_refused_by_the_3d_shear_test():
 
     with pytest.raises(InputError, match="2D clump"):
         load_shape("michigan-dune-2d-1")
+
+
+def test_union_mass_properties_refuses_spheres_finer_than_its_grid():
+    # two tiny spheres far apart: at 48 cells across, neither holds a cell centre (found by the property tests)
+    from odec.clumps.mass import union_mass_properties
+
+    with pytest.raises(InputError, match="smaller than one integration cell"):
+        union_mass_properties([[0, 0, 0], [0, 1, 2]], [0.0117, 0.0156], cells_across=48)
+    assert union_mass_properties([[0, 0, 0], [0, 1, 2]], [0.0117, 0.0156], cells_across=400).volume > 0

@@ -74,6 +74,11 @@ def union_mass_properties(centres, radii, *, cells_across=160):
     low = (centres - radii[:, None]).min(axis=0)
     high = (centres + radii[:, None]).max(axis=0)
     h = float((high - low).max()) / cells_across
+    if radii.min() < h:  # a ball this small may hold no cell centre at all: its mass would be silently wrong
+        raise InputError(f"clump: its smallest sphere (r = {radii.min():.4g}) is smaller than one integration cell "
+                         f"({h:.4g}) of a grid {cells_across} cells across the union, which spans "
+                         f"{float((high - low).max()) / radii.min():.0f} times that radius; use a finer grid "
+                         f"(cells_across) or a more compact clump")
     shape = np.ceil((high - low) / h).astype(int) + 1
     inside = np.zeros(shape, dtype=bool)
     axes = [low[k] + h * (np.arange(shape[k]) + 0.5) for k in range(3)]
