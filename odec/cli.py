@@ -16,39 +16,66 @@ DEMO_BOX_MM = 2.8
 DEMO_SHEAR_MM = None  # the default, 0.15 of the box length
 
 
+# odec shear's options and the ShearSettings field each sets; an option left out takes the protocol's value, then
+# the settings' default (odec.shear.setup.ShearSettings)
+_PROTOCOL_OPTIONS = {"grains": "grains", "friction": "friction", "wall_friction": "wall_friction",
+                     "preparation_friction": "preparation_friction", "density": "density",
+                     "youngs_modulus": "youngs_modulus_pa", "contact_model": "contact_model",
+                     "stiffness": "stiffness_n_per_m", "wall_stiffness": "wall_stiffness_n_per_m",
+                     "timestep_fraction": "timestep_fraction", "inertial_number": "inertial_number",
+                     "gap_mm": "gap_mm"}
+
+
 def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
-    parser.add_argument("--sigma-kpa", type=float, nargs="+", default=[150.0, 200.0, 250.0],
-                        help="normal stresses (kPa); default 150 200 250")
-    parser.add_argument("--grains", type=int, default=grains, help=f"grains per test (default {grains})")
+    from .shear.protocols import PROTOCOLS
+
+    parser.add_argument("--protocol", choices=sorted(PROTOCOLS), default="default",
+                        help="named set of settings the options below start from: 'default' (Hertz, E = 1e8 Pa) or "
+                             "'dissertation' (Das chapter 7: linear contacts, 800 grains in 4 x 4 mm, 416 discs in "
+                             "12 mm, its shear distances and stresses; docs/protocols.md)")
+    parser.add_argument("--sigma-kpa", type=float, nargs="+",
+                        help="normal stresses (kPa); default the protocol's (150 200 250 in 3D)")
+    parser.add_argument("--grains", type=int, help=f"grains per test (default {grains}, or the protocol's)")
     parser.add_argument("--seed", type=int, default=1, help="user seed; LIGGGHTS seeds derive from it")
+    parser.add_argument("--assemblies", type=int, default=None,
+                        help="assemblies (seeds seed, seed+1, ...), each with its own envelope; default 1, the "
+                             "dissertation protocol 3")
     parser.add_argument("--d50-mm", type=float, default=0.375, help="median grain size (mm), default 0.375")
     parser.add_argument("--cu", type=float, default=1.5, help="uniformity coefficient D60/D10, default 1.5")
     parser.add_argument("--sizes-mm", type=float, nargs="+", help="explicit size classes (mm), with --fractions")
     parser.add_argument("--fractions", type=float, nargs="+", help="mass fractions of --sizes-mm")
-    parser.add_argument("--box-mm", type=float, nargs=2, default=[box_mm, box_mm], metavar=("L", "W"),
-                        help=f"box plan length and width (mm), default {box_mm} {box_mm}")
-    parser.add_argument("--friction", type=float, default=0.5, help="inter-particle friction, default 0.5")
-    parser.add_argument("--wall-friction", type=float, default=0.0,
+    parser.add_argument("--box-mm", type=float, nargs=2, metavar=("L", "W"),
+                        help=f"box plan length and width (mm), default {box_mm} {box_mm} or the protocol's")
+    parser.add_argument("--friction", type=float, help="inter-particle friction, default 0.5")
+    parser.add_argument("--wall-friction", type=float,
                         help="box wall and flange friction, default 0 (the platen is always frictionless)")
-    parser.add_argument("--preparation-friction", type=float, default=0.25,
+    parser.add_argument("--preparation-friction", type=float,
                         help="inter-particle friction while the sample is packed (0 densest, = --friction "
-                             "loosest); default 0.25")
-    parser.add_argument("--density", type=float, default=2500.0, help="grain density (kg/m3), default 2500")
-    parser.add_argument("--youngs-modulus", type=float, default=1e8, help="Young's modulus (Pa), default 1e8")
-    parser.add_argument("--contact-model", choices=["hertz", "hooke/stiffness"], default="hertz")
-    parser.add_argument("--stiffness", type=float, default=1e4, help="kn = kt for hooke/stiffness (N/m)")
+                             "loosest); default 0.25 (the dissertation protocol: 0.5)")
+    parser.add_argument("--density", type=float, help="grain density (kg/m3), default 2500")
+    parser.add_argument("--youngs-modulus", type=float, help="Young's modulus (Pa) for Hertz contacts, default 1e8")
+    parser.add_argument("--contact-model", choices=["hertz", "hooke/stiffness"])
+    parser.add_argument("--stiffness", type=float, help="kn = kt between grains for hooke/stiffness (N/m)")
+    parser.add_argument("--wall-stiffness", type=float,
+                        help="kn = kt between grains and walls for hooke/stiffness (N/m); default --stiffness")
+    parser.add_argument("--gap-mm", type=float, help="gap between the box halves (mm); default 0.5 D50, below the "
+                                                     "smallest sub-sphere")
     parser.add_argument("--shear-mm", type=float, default=shear_mm,
-                        help="shear displacement (mm); default " + ("0.15 x box length" if shear_mm is None
-                                                                     else f"{shear_mm}"))
-    parser.add_argument("--timestep-fraction", type=float, default=0.2,
-                        help="time step as a fraction of the smallest sub-sphere's Rayleigh time, default 0.2")
-    parser.add_argument("--inertial-number", type=float, default=1e-3, help="target inertial number, default 1e-3")
+                        help="shear displacement (mm); default " + ("0.15 x box length, or the protocol's"
+                                                                     if shear_mm is None else f"{shear_mm}"))
+    parser.add_argument("--timestep-fraction", type=float,
+                        help="time step as a fraction of the smallest sub-sphere's Rayleigh time (Hertz, default "
+                             "0.2) or of the linear springs' critical step (hooke/stiffness)")
+    parser.add_argument("--inertial-number", type=float, help="target inertial number, default 1e-3")
     parser.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: cores)")
     parser.add_argument("--timeout", type=float, help="seconds allowed per LIGGGHTS run")
+    parser.set_defaults(default_grains=grains, default_box_mm=box_mm)
 
 
 def _settings(args):
+    """ShearSettings from the options: the protocol's values, overridden by every option given."""
     from .shear.gradation import Gradation
+    from .shear.protocols import get_protocol
     from .shear.setup import ShearSettings
 
     if args.sizes_mm or args.fractions:
@@ -57,14 +84,34 @@ def _settings(args):
         gradation = Gradation.from_sizes(args.sizes_mm, args.fractions)
     else:
         gradation = Gradation.from_d50_cu(args.d50_mm, args.cu)
-    return ShearSettings(
-        grains=args.grains, seed=args.seed, gradation=gradation, box_length_mm=args.box_mm[0],
-        box_width_mm=args.box_mm[1], friction=args.friction, wall_friction=args.wall_friction,
-        preparation_friction=args.preparation_friction, density=args.density, youngs_modulus_pa=args.youngs_modulus, contact_model=args.contact_model,
-        stiffness_n_per_m=args.stiffness, shear_displacement_mm=args.shear_mm,
-        timestep_fraction=args.timestep_fraction, inertial_number=args.inertial_number,
-        sigma_kpa=args.sigma_kpa[0], dimension=getattr(args, "dimension", 3),
-    )
+    dimension = getattr(args, "dimension", 3)
+    protocol = get_protocol(args.protocol)
+    fields = protocol.settings_for(dimension)
+    fields.setdefault("grains", args.default_grains)
+    box = args.box_mm or [fields.pop("box_length_mm", args.default_box_mm),
+                          fields.pop("box_width_mm", args.default_box_mm)]
+    fields.pop("box_length_mm", None)
+    fields.pop("box_width_mm", None)
+    for option, name in _PROTOCOL_OPTIONS.items():
+        if getattr(args, option, None) is not None:
+            fields[name] = getattr(args, option)
+    if args.sigma_kpa is None:
+        args.sigma_kpa = list(protocol.normal_stress_kpa[dimension])
+    return ShearSettings(seed=args.seed, gradation=gradation, box_length_mm=box[0], box_width_mm=box[1],
+                         shear_displacement_mm=args.shear_mm, sigma_kpa=args.sigma_kpa[0], dimension=dimension,
+                         protocol=protocol.name, **fields)
+
+
+def _protocol_shear(args, settings, shape):
+    """The protocol's shear distance for this shape when --shear-mm was not given."""
+    from dataclasses import replace
+
+    from .shear.protocols import get_protocol
+
+    if args.shear_mm is not None:
+        return settings
+    shear = get_protocol(args.protocol).shear_for(settings.dimension, shape.is_sphere)
+    return settings if shear is None else replace(settings, shear_displacement_mm=shear)
 
 
 def _progress(runs):
@@ -94,7 +141,11 @@ def _library_shape(args, settings):
 
 
 def cmd_shear(args):
+    from dataclasses import replace
+
+    from .shear.protocols import get_protocol
     from .shear.run import load_shape, run_shear_series
+    from .stats import mean_interval
 
     settings = _settings(args)
     if args.sample:
@@ -102,24 +153,49 @@ def cmd_shear(args):
         source = None
     else:
         shape, source = load_shape(args.particles, dimension=args.dimension)
+    settings = _protocol_shear(args, settings, shape)
+    assemblies = args.assemblies or get_protocol(args.protocol).assemblies
+    if assemblies < 1:
+        raise OdecError(f"--assemblies must be at least 1, got {assemblies}")
     layer = (" in a quasi-2D layer (the layer's width is set by the largest sphere; --box-mm's W is not used)"
              if args.dimension == 2 else "")
-    print(f"odec shear: {shape.name}, {settings.grains} grains{layer}, sigma {args.sigma_kpa} kPa -> {args.output}")
-    series = run_shear_series(settings, args.sigma_kpa, shape, args.output, workers=args.workers,
-                              timeout=args.timeout, progress=_progress(len(args.sigma_kpa)),
-                              source_clump_text=source)
-    _print_series(shape.name, series)
+    print(f"odec shear: {shape.name}, {settings.grains} grains{layer}, protocol {settings.protocol}, sigma "
+          f"{args.sigma_kpa} kPa, sheared {settings.shear_mm:g} mm, {assemblies} assembl"
+          f"{'y' if assemblies == 1 else 'ies'} -> {args.output}")
+    angles = []
+    for k in range(assemblies):
+        out = Path(args.output) if assemblies == 1 else Path(args.output) / f"a{k + 1}"
+        each = replace(settings, seed=settings.seed + k)
+        if args.sample and k:
+            each, shape = _library_shape(args, each)
+        series = run_shear_series(each, args.sigma_kpa, shape, out, workers=args.workers,
+                                  timeout=args.timeout, progress=_progress(len(args.sigma_kpa)),
+                                  source_clump_text=source)
+        _print_series(shape.name if assemblies == 1 else f"{shape.name} assembly {k + 1} (seed {each.seed})",
+                      series)
+        angles.append(series.envelope.phi_peak_deg)
+    if assemblies > 1:
+        mean, half = mean_interval(angles)
+        print(f"{shape.name}: phi_peak over {assemblies} assemblies = {mean:.1f} +- {half:.1f} deg (95 % interval), "
+              f"per assembly " + " ".join(f"{a:.1f}" for a in angles))
     return 0
 
 
 def _print_series(name, series):
     env = series.envelope
     for test in series.tests:
-        if not test.steady:
-            print(f"warning: {test.run_dir.name}: consolidation did not meet its force and kinetic-energy criteria "
-                  f"before its step budget; the test sheared what it had", file=sys.stderr)
-    print(series.table.drop(columns=["run_dir"]).round(3).to_string(index=False))
-    print(f"{name}: phi_peak = {env.phi_peak_deg:.1f} deg (R2 {env.r2_peak:.3f}), "
+        if not test.accepted:
+            print(f"warning: {test.run_dir.name} is left out of the envelope: {test.rejection}", file=sys.stderr)
+        elif not test.summary.peak_reached:
+            print(f"warning: {test.run_dir.name}: the shear stress was still rising when the test stopped; its "
+                  f"maximum is a lower bound of the peak (shear further: --shear-mm)", file=sys.stderr)
+    print(series.table.drop(columns=["run_dir", "rejected_because"]).round(3).to_string(index=False))
+    good = [t for t in series.tests if t.accepted]
+    bound = not all(t.summary.peak_reached for t in good)
+    peak = (f"phi at the maximum >= {env.phi_peak_deg:.1f} deg (peak not reached in "
+            f"{sum(not t.summary.peak_reached for t in good)} of {len(good)} tests)" if bound
+            else f"phi_peak = {env.phi_peak_deg:.1f} deg")
+    print(f"{name}: {peak} (R2 {env.r2_peak:.3f}, {len(good)} of {len(series.tests)} tests), "
           f"phi_residual = {env.phi_residual_deg:.1f} deg, c_peak = {env.c_peak_kpa:.1f} kPa, "
           f"dilation angle = {env.dilation_angle_deg:.1f} deg")
 

@@ -225,3 +225,15 @@ def size_shape_verdict(table, *, size_column="equivalent_diameter_mm", descripto
                          "coefficients": " ".join(f"{c:.6g}" for c in fit.coefficients), "note": fit.note,
                          "best": fit is best, "verdict": verdict})
     return pd.DataFrame(rows)
+
+
+def mean_interval(values, *, confidence=0.95):
+    """(mean, half-width of the Student-t ``confidence`` interval of the mean) of the finite ``values``; the
+    half-width is NaN for fewer than two values."""
+    x = np.asarray([v for v in values if np.isfinite(v)], dtype=float)
+    if x.size == 0:
+        return float("nan"), float("nan")
+    if x.size == 1:
+        return float(x[0]), float("nan")
+    half = sps.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size)
+    return float(x.mean()), float(half)

@@ -67,7 +67,7 @@ def comparable(table):
 
 
 def test_shipped_workflows_load_and_plan():
-    for name, runs in (("quick.toml", 8), ("table7_2.toml", 18), ("table7_1.toml", 8)):
+    for name, runs in (("quick.toml", 8), ("table7_2.toml", 18), ("table7_1.toml", 24)):
         campaign = load_campaign(REPO / "workflows" / name)
         assert len(plan_campaign(campaign)) == runs, name
 

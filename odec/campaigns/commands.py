@@ -6,11 +6,12 @@ from .runner import DONE
 
 
 def _load(args):
-    from .plan import plan_campaign
+    from .plan import plan_campaign, select_runs
     from .spec import load_campaign
 
     campaign = load_campaign(args.file, output=args.output)
-    return campaign, plan_campaign(campaign)
+    runs = plan_campaign(campaign)
+    return campaign, select_runs(runs, getattr(args, "only", None))
 
 
 def cmd_run(args):
@@ -82,5 +83,8 @@ def add_parser(sub):
         if name == "run":
             q.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: the file's, else cores)")
             q.add_argument("--executor", choices=["local", "slurm"], help="override the file's executor")
+        q.add_argument("--only", nargs="+", metavar="LABEL",
+                       help="just these runs, by label (e.g. daytona-3d-200kPa-a1) or key; results.csv and the "
+                            "report then cover them alone (use --output to keep them apart)")
         q.set_defaults(func=func)
     return p

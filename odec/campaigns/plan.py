@@ -36,18 +36,40 @@ def campaign_gradation(campaign):
     return Gradation.from_d50_cu(g["d50_mm"], g["cu"], classes=g["classes"])
 
 
-def _settings(campaign, dimension, sigma, seed, gradation):
+def _settings(campaign, dimension, sigma, seed, gradation, *, rounded, gap_mm):
+    from ..shear.protocols import get_protocol
+
     box = campaign.box if dimension == 3 else campaign.box_2d
+    shear = box["shear_mm"]
+    if shear is None:
+        shear = get_protocol(campaign.protocol).shear_for(dimension, rounded)
     try:
         return ShearSettings(
             sigma_kpa=float(sigma), grains=box["grains"], seed=int(seed), gradation=gradation,
             box_length_mm=float(box["length_mm"]), box_width_mm=float(campaign.box["width_mm"]),
-            shear_displacement_mm=None if box["shear_mm"] is None else float(box["shear_mm"]),
-            dimension=dimension, **campaign.contact, **campaign.numerics)
+            shear_displacement_mm=None if shear is None else float(shear), gap_mm=gap_mm,
+            dimension=dimension, protocol=campaign.protocol, **campaign.settings_fields(dimension))
     except InputError as error:
         section = "box" if dimension == 3 else "box_2d"
         raise InputError(f"campaign {str(campaign.source)!r}: the settings of [{section}], [gradation], [contact] "
                          f"and [numerics] make no valid {dimension}D test: {error}") from None
+
+
+def common_gap_mm(campaign, dimension, shapes, gradation):
+    """One gap (mm) between the box halves for every material of a ``dimension``-D campaign: the file's
+    ``gap_mm``, else the protocol's, else the narrowest of the materials' default gaps, so materials are compared
+    in the same box."""
+    from ..shear.protocols import get_protocol
+    from ..shear.setup import default_gap_mm
+
+    box = campaign.box if dimension == 3 else campaign.box_2d
+    if box.get("gap_mm") is not None:
+        return float(box["gap_mm"])
+    if get_protocol(campaign.protocol).settings_for(dimension).get("gap_mm") is not None:
+        return float(get_protocol(campaign.protocol).settings_for(dimension)["gap_mm"])
+    probe = _settings(campaign, dimension, campaign.normal_stress_kpa[0], campaign.first_seed, gradation,
+                      rounded=True, gap_mm=None)
+    return min(default_gap_mm(probe, shape) for shape in shapes)
 
 
 def _shapes(campaign, material, dimension, seeds, n_classes, library):
@@ -89,15 +111,26 @@ def plan_campaign(campaign):
 
     runs = []
     try:
+        material_shapes = {}
+        for material in campaign.materials:
+            for dimension in campaign.dimensions:
+                if dimension in material.dimensions():
+                    material_shapes[material.name, dimension] = _shapes(
+                        campaign, material, dimension, seeds, len(gradation.sizes_mm), library)
+        gaps = {dimension: common_gap_mm(campaign, dimension, [shape for (_, d), by_seed in material_shapes.items()
+                                                               if d == dimension
+                                                               for shape, _, _ in by_seed.values()], gradation)
+                for dimension in campaign.dimensions if any(d == dimension for _, d in material_shapes)}
         for material in campaign.materials:
             for dimension in campaign.dimensions:
                 if dimension not in material.dimensions():
                     continue
-                shapes = _shapes(campaign, material, dimension, seeds, len(gradation.sizes_mm), library)
+                shapes = material_shapes[material.name, dimension]
                 for k, seed in enumerate(seeds, start=1):
                     shape, text, note = shapes[seed]
                     for sigma in campaign.normal_stress_kpa:
-                        settings = _settings(campaign, dimension, sigma, seed, gradation)
+                        settings = _settings(campaign, dimension, sigma, seed, gradation, rounded=shape.is_sphere,
+                                             gap_mm=gaps[dimension])
                         label = f"{material.name}-{dimension}d-{sigma:g}kPa-a{k}"
                         runs.append(PlannedRun(run_key(settings, shape), label, material.name, dimension,
                                                float(sigma), k, seed, settings, shape, text, note))
@@ -110,3 +143,17 @@ def plan_campaign(campaign):
         raise InputError(f"campaign {str(campaign.source)!r}: runs {', '.join(twins)} are identical (same settings "
                          f"and shapes); give materials that differ")
     return runs
+
+
+def select_runs(runs, only):
+    """The runs named in ``only`` (labels or keys), in plan order; all runs when ``only`` is empty. An unknown
+    name is refused with the known labels."""
+    if not only:
+        return runs
+    known = {r.label for r in runs} | {r.key for r in runs}
+    unknown = [name for name in only if name not in known]
+    if unknown:
+        raise InputError(f"no run called {unknown[0]!r} in this campaign; its runs are: "
+                         + ", ".join(r.label for r in runs))
+    wanted = set(only)
+    return [r for r in runs if r.label in wanted or r.key in wanted]

@@ -29,11 +29,12 @@ def spread(values):
     return float(x.mean()), sd, float(t.ppf(0.5 + CONFIDENCE / 2, x.size - 1) * sd / math.sqrt(x.size))
 
 
-def group_results(campaign, states):
-    """{(material, dimension): {assembly: [ShearTestResult sorted by stress]}} of the finished runs."""
+def group_results(campaign, states, *, accepted_only=True):
+    """{(material, dimension): {assembly: [ShearTestResult sorted by stress]}} of the finished runs (only those
+    that may enter an envelope, unless ``accepted_only`` is false)."""
     groups = {}
     for state in states:
-        if state.status == DONE:
+        if state.status == DONE and (state.result.accepted or not accepted_only):
             run = state.run
             groups.setdefault((run.material, run.dimension), {}).setdefault(run.assembly, []).append(state.result)
     for assemblies in groups.values():
@@ -55,11 +56,15 @@ def angle_table(campaign, states):
     rows = []
     wanted = {(m.name, d) for m in campaign.materials for d in campaign.dimensions if d in m.dimensions()}
     groups = group_results(campaign, states)
+    everything = group_results(campaign, states, accepted_only=False)
     for material in campaign.materials:
         for dimension in campaign.dimensions:
             if (material.name, dimension) not in wanted:
                 continue
             assemblies = groups.get((material.name, dimension), {})
+            every = everything.get((material.name, dimension), {})
+            rejected = [t for tests in every.values() for t in tests if not t.accepted]
+            accepted = [t for tests in assemblies.values() for t in tests]
             envelopes = {k: _envelope(tests) for k, tests in sorted(assemblies.items()) if len(tests)}
             pooled = _envelope([t for tests in assemblies.values() for t in tests]) if assemblies else None
             peak = spread([e.phi_peak_deg for e in envelopes.values()])
@@ -69,6 +74,16 @@ def angle_table(campaign, states):
             rows.append({
                 "material": material.name, "dimension": dimension, "dissertation": material.dissertation,
                 "tests": sum(len(t) for t in assemblies.values()), "tests_planned": planned,
+                "tests_rejected": len(rejected),
+                "peak_reached": bool(accepted) and all(t.summary.peak_reached for t in accepted),
+                "peaks_not_reached": sum(not t.summary.peak_reached for t in accepted),
+                "grains": (campaign.box if dimension == 3 else campaign.box_2d)["grains"],
+                "dz_final_mean_mm": (float(np.mean([t.summary.dz_final_mm for t in accepted])) if accepted
+                                     else math.nan),
+                "dz_min_mean_mm": (float(np.mean([t.summary.dz_min_mm for t in accepted])) if accepted
+                                   else math.nan),
+                "void_ratio_consolidated_mean": (float(np.mean([t.consolidated.void_ratio for t in accepted]))
+                                                 if accepted else math.nan),
                 "assemblies": len(envelopes),
                 "phi_peak_mean_deg": peak[0], "phi_peak_sd_deg": peak[1], "phi_peak_ci95_deg": peak[2],
                 "phi_residual_mean_deg": residual[0], "phi_residual_sd_deg": residual[1],
@@ -89,7 +104,8 @@ def _fmt(value, digits=1):
 
 def _angle(row, key):
     mean, sd, ci = row[f"{key}_mean_deg"], row[f"{key}_sd_deg"], row[f"{key}_ci95_deg"]
-    text = _fmt(mean)
+    # a maximum reached at the end of a still-rising curve is a lower bound, never shown as a peak
+    text = ("≥ " if key == "phi_peak" and not row["peak_reached"] and math.isfinite(mean) else "") + _fmt(mean)
     if math.isfinite(ci):
         text += f" ± {ci:.1f} (sd {sd:.1f})"
     return text
@@ -155,12 +171,17 @@ def write_report(campaign, states):
     pictures = _plots(campaign, states, out)
     done = sum(s.status == DONE for s in states)
     sections = []  # (title, markdown body, html body)
-    summary = [(r["material"], f"{r['dimension']}D", f"{r['tests']}/{r['tests_planned']}", r["assemblies"],
-                _angle(r, "phi_peak"), _angle(r, "phi_residual"), _fmt(r["phi_peak_pooled_deg"]),
-                _fmt(r["r2_peak_pooled"], 3), _fmt(r["dilation_angle_mean_deg"]), r["per_assembly_phi_peak_deg"])
+    summary = [(r["material"], f"{r['dimension']}D", f"{r['tests']}/{r['tests_planned']}"
+                + (f" ({r['tests_rejected']} rejected)" if r["tests_rejected"] else ""), r["assemblies"],
+                _angle(r, "phi_peak"), "yes" if r["peak_reached"] else f"no ({r['peaks_not_reached']} still rising)",
+                _angle(r, "phi_residual"), _fmt(r["phi_peak_pooled_deg"]),
+                _fmt(r["r2_peak_pooled"], 3), _fmt(r["void_ratio_consolidated_mean"], 3),
+                f"{_fmt(r['dz_min_mean_mm'] * 1e3, 0)} / {_fmt(r['dz_final_mean_mm'] * 1e3, 0)}",
+                _fmt(r["dilation_angle_mean_deg"]), r["per_assembly_phi_peak_deg"])
                for _, r in table.iterrows()]
-    header = ("material", "dim", "tests", "assemblies", f"φ peak (°, mean ± {CONFIDENCE:.0%} CI)",
-              "φ residual (°)", "φ peak, pooled (°)", "R² pooled", "dilation angle (°)", "φ peak per assembly")
+    header = ("material", "dim", "tests", "assemblies", f"φ peak (°, mean ± {CONFIDENCE:.0%} CI)", "peaks reached",
+              "φ residual (°)", "φ peak, pooled (°)", "R² pooled", "void ratio consolidated",
+              "dz min / final (µm)", "dilation angle (°)", "φ peak per assembly")
     sections.append(("Friction angles", header, summary))
     compare = []
     for material in campaign.materials:
@@ -182,9 +203,11 @@ def write_report(campaign, states):
     intro = (f"Campaign **{campaign.name}** ({campaign.description or 'no description'}): {done} of {len(states)} "
              f"runs done. Normal stresses {', '.join(f'{s:g}' for s in campaign.normal_stress_kpa)} kPa, "
              f"{campaign.assemblies} assemblies (seeds {campaign.first_seed}-"
-             f"{campaign.first_seed + campaign.assemblies - 1}). φ is the envelope through the origin of each "
+             f"{campaign.first_seed + campaign.assemblies - 1}), protocol '{campaign.protocol}'. φ is the envelope through the origin of each "
              f"assembly's peak stresses; the spread is over assemblies. 2D stresses are force per unit length over "
-             f"the layer's width. Samples: "
+             f"the layer's width. A test enters an envelope only when its consolidation met its criteria and its "
+             f"normal stress held within 2 % of the target; '≥' marks an angle whose tests did not all reach a peak. "
+             f"Samples: "
              + "; ".join(f"{d}D {box['grains']} grains in a {box['length_mm']:g}"
                          + (f" x {box['width_mm']:g}" if d == 3 else "") + " mm box"
                          for d, box in ((3, campaign.box), (2, campaign.box_2d)) if d in campaign.dimensions)
@@ -200,6 +223,18 @@ def write_report(campaign, states):
     md += ["## Plots", ""] + [f"![{p.stem}]({p.name})" for p in pictures]
     page += ["<h2>Plots</h2>"] + [f"<p><img src=\"{p.name}\" alt=\"{p.stem}\" style=\"max-width:100%\"></p>"
                                   for p in pictures]
+    rejected = [s for s in states if s.status == DONE and not s.result.accepted]
+    if rejected:
+        lines = [f"- {s.run.label}: {s.result.rejection}" for s in rejected]
+        md += ["", "## Runs left out of the envelopes", ""] + lines
+        page += ["<h2>Runs left out of the envelopes</h2><ul>"] + [f"<li>{html.escape(line[2:])}</li>"
+                                                                   for line in lines] + ["</ul>"]
+    rising = [s for s in states if s.status == DONE and s.result.accepted and not s.result.summary.peak_reached]
+    if rising:
+        lines = [f"- {s.run.label}: the shear stress was still rising at {s.result.history['shear_displacement_mm'].iloc[-1]:.2f} mm; "
+                 f"its maximum is a lower bound" for s in rising]
+        md += ["", "## Peaks not reached", ""] + lines
+        page += ["<h2>Peaks not reached</h2><ul>"] + [f"<li>{html.escape(line[2:])}</li>" for line in lines] + ["</ul>"]
     missing = [s for s in states if s.status != DONE]
     if missing:
         lines = [f"- {s.run.label}: {s.status}" + (f" ({s.reason})" if s.reason else "") for s in missing]

@@ -1,16 +1,18 @@
 """A campaign file (TOML): materials x normal stresses x assemblies x dimensions, with box, contact and execution
 settings, validated on load. Every error names the file, the key path and what is allowed.
 
-    [campaign]   name (required), description, output (folder; default odec-campaigns/NAME)
+    [campaign]   name (required), description, output (folder; default odec-campaigns/NAME),
+                 protocol ("default" or "dissertation": the defaults of every other table, odec.shear.protocols)
     [[material]] name (required); one of: particles ("spheres": spheres in 3D, discs in 2D),
                  sample (a shape-library sample; with shapes, coverage), clump_3d / clump_2d (built-in clump keys
                  or multisphere files relative to the campaign file); dissertation (row of table 7.3 to compare)
     [grid]       normal_stress_kpa (list), assemblies (seeds first_seed ...), first_seed, dimensions ([2], [3], [2, 3])
-    [box]        3D box: grains, length_mm, width_mm, shear_mm
-    [box_2d]     quasi-2D box: grains, length_mm, shear_mm (default: [box]'s)
+    [box]        3D box: grains, length_mm, width_mm, shear_mm, gap_mm (one gap for every material; default: the
+                 narrowest of the materials' default gaps)
+    [box_2d]     quasi-2D box: grains, length_mm, shear_mm, gap_mm (default: the protocol's, else [box]'s)
     [gradation]  d50_mm and cu (and classes), or sizes_mm and fractions
     [contact]    friction, preparation_friction, wall_friction, density, youngs_modulus_pa, poisson_ratio,
-                 restitution, model, stiffness_n_per_m
+                 restitution, model, stiffness_n_per_m, wall_stiffness_n_per_m, stiffness_per_layer_width
     [numerics]   timestep_fraction, inertial_number, history_rows
     [execution]  executor ("local" or "slurm"), workers (0: one per core), timeout_s, library (file)
     [execution.slurm] partition, time_min, mem_gb, cpus_per_task
@@ -63,14 +65,27 @@ class Campaign:
     box: dict
     box_2d: dict
     gradation: dict
-    contact: dict
-    numerics: dict
+    contact: dict  # the [contact] keys the file gives; the protocol supplies the others per dimension
+    numerics: dict  # likewise for [numerics]
     executor: str
     workers: int
     timeout_s: float | None
     library: str | None
     slurm: dict = field(default_factory=dict)
     text: str = ""
+    protocol: str = "default"
+
+    def settings_fields(self, dimension):
+        """ShearSettings fields of a ``dimension``-D run from the protocol, then the file's [contact] and
+        [numerics] keys."""
+        from ..shear.protocols import get_protocol
+
+        fields = get_protocol(self.protocol).settings_for(dimension)
+        for key in ("grains", "box_length_mm", "box_width_mm", "gap_mm"):  # these come from [box] / [box_2d]
+            fields.pop(key, None)
+        fields.update(self.contact)
+        fields.update(self.numerics)
+        return fields
 
     @property
     def base(self):
@@ -118,6 +133,9 @@ class _Reader:
                 no_control_characters(key, value)
             except InputError:
                 self.fail(f"holds a control character: {value!r}", key)
+        elif kind is bool:
+            if not isinstance(value, bool):
+                self.fail(f"must be true or false, got {value!r}", key)
         elif kind is list:
             if not isinstance(value, list) or not value:
                 self.fail(f"must be a non-empty list, got {value!r}", key)
@@ -189,7 +207,7 @@ def _material(source, k, table, base):
 
 def _box(source, path, table, defaults, *, planar):
     r = _Reader(source, path, table)
-    keys = ("grains", "length_mm", "shear_mm") + (() if planar else ("width_mm",))
+    keys = ("grains", "length_mm", "shear_mm", "gap_mm") + (() if planar else ("width_mm",))
     r.allow(keys)
     box = dict(defaults)
     box["grains"] = r.get("grains", int, box.get("grains"), low=1, high=1_000_000)
@@ -197,6 +215,7 @@ def _box(source, path, table, defaults, *, planar):
     if not planar:
         box["width_mm"] = r.get("width_mm", float, box.get("width_mm"), low=1e-3, high=1e4)
     box["shear_mm"] = r.get("shear_mm", float, box.get("shear_mm"), low=1e-6, high=1e4)
+    box["gap_mm"] = r.get("gap_mm", float, box.get("gap_mm"), low=1e-6, high=1e3)
     return box
 
 
@@ -221,7 +240,7 @@ def campaign_from_dict(data, source, *, output=None, text=""):
     top = _Reader(source, "top level", data)
     top.allow(("campaign", "material", "grid", "box", "box_2d", "gradation", "contact", "numerics", "execution"))
     head = _Reader(source, "campaign", data.get("campaign", {}))
-    head.allow(("name", "description", "output"))
+    head.allow(("name", "description", "output", "protocol"))
     name = head.get("name", str, required=True)
     if not _NAME.match(name):
         head.fail(f"must be 1-64 letters, digits, '.', '_' or '-', got {name!r}", "name")
@@ -230,6 +249,10 @@ def campaign_from_dict(data, source, *, output=None, text=""):
     if ".." in Path(out).parts:
         head.fail(f"may not climb out with '..': {out!r}", "output")
     output = Path(output) if output is not None else Path(out)
+    from ..shear.protocols import PROTOCOLS
+
+    protocol = PROTOCOLS[head.get("protocol", str, "default", choices=tuple(sorted(PROTOCOLS)))]
+    p3, p2 = protocol.settings_for(3), protocol.settings_for(2)
     materials_data = data.get("material")
     if not isinstance(materials_data, list) or not materials_data:
         top.fail("needs at least one [[material]] table")
@@ -240,22 +263,26 @@ def campaign_from_dict(data, source, *, output=None, text=""):
 
     grid = _Reader(source, "grid", data.get("grid", {}))
     grid.allow(("normal_stress_kpa", "assemblies", "first_seed", "dimensions"))
-    sigmas = grid.numbers("normal_stress_kpa", required=True)
-    if len(set(sigmas)) != len(sigmas):
-        grid.fail(f"normal stresses must differ: {list(sigmas)}", "normal_stress_kpa")
-    assemblies = grid.get("assemblies", int, 1, low=1, high=1000)
-    first_seed = grid.get("first_seed", int, 1, low=0, high=10 ** 9)
     dims = grid.numbers("dimensions", low=0, kind=int) or (3,)
     if not set(dims) <= {2, 3} or len(set(dims)) != len(dims):
         grid.fail(f"must hold 2 and/or 3, got {list(dims)}", "dimensions")
+    default_sigmas = protocol.normal_stress_kpa.get(dims[0]) if protocol.name != "default" else None
+    sigmas = grid.numbers("normal_stress_kpa", required=default_sigmas is None) or default_sigmas
+    if len(set(sigmas)) != len(sigmas):
+        grid.fail(f"normal stresses must differ: {list(sigmas)}", "normal_stress_kpa")
+    assemblies = grid.get("assemblies", int, protocol.assemblies, low=1, high=1000)
+    first_seed = grid.get("first_seed", int, 1, low=0, high=10 ** 9)
     for m in materials:
         if not set(m.dimensions()) & set(dims):
             top.fail(f"material {m.name!r} runs in {list(m.dimensions())}D only, the grid asks for {list(dims)}D")
 
-    box = _box(source, "box", data.get("box", {}), {"grains": 800, "length_mm": 4.0, "width_mm": 4.0,
-                                                     "shear_mm": None}, planar=False)
-    box_2d = _box(source, "box_2d", data.get("box_2d", {}), {k: v for k, v in box.items() if k != "width_mm"},
-                  planar=True)
+    box = _box(source, "box", data.get("box", {}), {"grains": p3.get("grains", 800),
+                                                     "length_mm": p3.get("box_length_mm", 4.0),
+                                                     "width_mm": p3.get("box_width_mm", 4.0),
+                                                     "shear_mm": None, "gap_mm": None}, planar=False)
+    planar_defaults = ({"grains": p2["grains"], "length_mm": p2["box_length_mm"], "shear_mm": None, "gap_mm": None}
+                       if "grains" in p2 else {k: v for k, v in box.items() if k != "width_mm"})
+    box_2d = _box(source, "box_2d", data.get("box_2d", {}), planar_defaults, planar=True)
 
     g = _Reader(source, "gradation", data.get("gradation", {}))
     g.allow(("d50_mm", "cu", "classes", "sizes_mm", "fractions"))
@@ -270,21 +297,25 @@ def campaign_from_dict(data, source, *, output=None, text=""):
                                                                                         high=50)})
     c = _Reader(source, "contact", data.get("contact", {}))
     c.allow(("friction", "preparation_friction", "wall_friction", "density", "youngs_modulus_pa", "poisson_ratio",
-             "restitution", "model", "stiffness_n_per_m"))
-    contact = {"friction": c.get("friction", float, 0.5, low=0.0, high=10.0),
-               "preparation_friction": c.get("preparation_friction", float, 0.25, low=0.0, high=10.0),
-               "wall_friction": c.get("wall_friction", float, 0.0, low=0.0, high=10.0),
-               "density": c.get("density", float, 2500.0, low=1.0, high=1e5),
-               "youngs_modulus_pa": c.get("youngs_modulus_pa", float, 1e8, low=1.0),
-               "poisson_ratio": c.get("poisson_ratio", float, 0.3, low=0.0, high=0.49),
-               "restitution": c.get("restitution", float, 0.5, low=0.05, high=1.0),
-               "contact_model": c.get("model", str, "hertz", choices=("hertz", "hooke/stiffness")),
-               "stiffness_n_per_m": c.get("stiffness_n_per_m", float, 1e4, low=1e-9)}
+             "restitution", "model", "stiffness_n_per_m", "wall_stiffness_n_per_m", "stiffness_per_layer_width"))
+    contact = {"friction": c.get("friction", float, low=0.0, high=10.0),
+               "preparation_friction": c.get("preparation_friction", float, low=0.0, high=10.0),
+               "wall_friction": c.get("wall_friction", float, low=0.0, high=10.0),
+               "density": c.get("density", float, low=1.0, high=1e5),
+               "youngs_modulus_pa": c.get("youngs_modulus_pa", float, low=1.0),
+               "poisson_ratio": c.get("poisson_ratio", float, low=0.0, high=0.49),
+               "restitution": c.get("restitution", float, low=0.05, high=1.0),
+               "contact_model": c.get("model", str, choices=("hertz", "hooke/stiffness")),
+               "stiffness_n_per_m": c.get("stiffness_n_per_m", float, low=1e-9),
+               "wall_stiffness_n_per_m": c.get("wall_stiffness_n_per_m", float, low=1e-9),
+               "stiffness_per_layer_width": c.get("stiffness_per_layer_width", bool)}
+    contact = {k: v for k, v in contact.items() if v is not None}
     n = _Reader(source, "numerics", data.get("numerics", {}))
     n.allow(("timestep_fraction", "inertial_number", "history_rows"))
-    numerics = {"timestep_fraction": n.get("timestep_fraction", float, 0.2, low=1e-3, high=0.5),
-                "inertial_number": n.get("inertial_number", float, 1e-3, low=1e-6, high=0.1),
-                "history_rows": n.get("history_rows", int, 400, low=10, high=100_000)}
+    numerics = {"timestep_fraction": n.get("timestep_fraction", float, low=1e-3, high=0.5),
+                "inertial_number": n.get("inertial_number", float, low=1e-6, high=0.1),
+                "history_rows": n.get("history_rows", int, low=10, high=100_000)}
+    numerics = {k: v for k, v in numerics.items() if v is not None}
     e = _Reader(source, "execution", data.get("execution", {}))
     e.allow(("executor", "workers", "timeout_s", "library", "slurm"))
     executor = e.get("executor", str, "local", choices=EXECUTORS)
@@ -300,4 +331,4 @@ def campaign_from_dict(data, source, *, output=None, text=""):
         s.fail(f"must be a SLURM partition name (letters, digits, '.', '_', '-'), got {slurm['partition']!r}",
                "partition")
     return Campaign(name, source, description, output, materials, sigmas, assemblies, first_seed, dims, box, box_2d,
-                    gradation, contact, numerics, executor, workers, timeout, library, slurm, text)
+                    gradation, contact, numerics, executor, workers, timeout, library, slurm, text, protocol.name)

@@ -5,6 +5,7 @@ LIGGGHTS exits 0 when it is interrupted (it writes ``restart_forced_liggghts_<st
 proves nothing.
 """
 
+import inspect
 import os
 import re
 import shutil
@@ -26,6 +27,63 @@ INSTALL_HINT = (
 )
 _STEP_LINE = re.compile(r"^\s*(\d+)\s+\d+\s")  # thermo rows start with step, atoms
 _LOST = re.compile(r"ODEC_LOST\s+(-?\d+)")
+_STAGE = re.compile(r"^ODEC_STAGE (\w+)(.*)$")
+_CONSOLIDATING = re.compile(r"^ODEC_CONSOLIDATING ferr=(\S+) force_tol=(\S+) ke_ratio=(\S+) ke_tol=(\S+)")
+_FIELD = re.compile(r"(\w+)=(\S+)")
+
+
+@dataclass
+class RunProgress:
+    """Where a running script is: its stage (``insert``, ``settle``, ``approach``, ``consolidate``, ``shear``),
+    the last step, and for consolidation its criteria (relative platen-force error and kinetic-energy ratio
+    against their tolerances), for shearing the fraction done."""
+
+    step: int = 0
+    stage: str = "start"
+    force_error: float | None = None
+    force_tolerance: float | None = None
+    ke_ratio: float | None = None
+    ke_tolerance: float | None = None
+    shear_from: int | None = None
+    shear_steps: int | None = None
+
+    def update(self, line):
+        """Take one screen line; True when it changed what is shown."""
+        match = _STEP_LINE.match(line)
+        if match:
+            self.step = int(match.group(1))
+            return True
+        match = _STAGE.match(line)
+        if match:
+            self.stage = match.group(1)
+            fields = dict(_FIELD.findall(match.group(2)))
+            if self.stage == "shear" and "steps" in fields:
+                self.shear_steps, self.shear_from = int(fields["steps"]), int(fields.get("from", self.step))
+            return True
+        match = _CONSOLIDATING.match(line)
+        if match:
+            try:
+                self.force_error, self.force_tolerance, self.ke_ratio, self.ke_tolerance = (
+                    abs(float(v)) for v in match.groups())
+            except ValueError:
+                return False
+            return True
+        return False
+
+    @property
+    def shear_fraction(self):
+        if self.stage != "shear" or not self.shear_steps:
+            return None
+        return min(1.0, max(0.0, (self.step - self.shear_from) / self.shear_steps))
+
+    def describe(self):
+        """A short text for a progress line."""
+        if self.stage == "consolidate" and self.force_error is not None:
+            return (f"consolidating: force error {100 * self.force_error:.1f}% (target "
+                    f"{100 * self.force_tolerance:g}%), KE ratio {self.ke_ratio:.1e} (target {self.ke_tolerance:.0e})")
+        if self.shear_fraction is not None:
+            return f"shearing {100 * self.shear_fraction:.0f}%"
+        return f"{self.stage} (step {self.step})"
 
 
 @dataclass
@@ -80,7 +138,8 @@ class LiggghtsProfile:
         """Run ``script`` inside ``run_dir`` and judge the outcome.
 
         Writes ``log.liggghts`` (LIGGGHTS' log), ``screen.txt`` (everything the binary printed) and updates
-        ``run.json`` (status, version, seconds). ``progress(steps_done, total_steps)`` is called as thermo rows arrive.
+        ``run.json`` (status, version, seconds). ``progress(steps_done, total_steps, state)`` is called as thermo rows
+        and stage lines arrive, with ``state`` a :class:`RunProgress`.
         Raises LiggghtsRunError on any failure; returns a RunOutcome otherwise.
         """
         run_dir = Path(run_dir)
@@ -114,13 +173,16 @@ class LiggghtsProfile:
                     _terminate(proc)
                 timer = threading.Timer(timeout, _expire)
                 timer.start()
+            state = RunProgress()
+            with_state = progress is not None and _accepts_state(progress)
             try:
                 for line in proc.stdout:
                     screen.write(line)
-                    match = _STEP_LINE.match(line)
-                    if match:
-                        last_step = int(match.group(1))
-                        if progress is not None:
+                    if state.update(line):
+                        last_step = state.step
+                        if with_state:
+                            progress(last_step, total_steps, state)
+                        elif progress is not None and _STEP_LINE.match(line):
                             progress(last_step, total_steps)
                 proc.wait()
             except KeyboardInterrupt:
@@ -148,6 +210,17 @@ class LiggghtsProfile:
             raise
         _update_run_json(run_dir, status="complete", seconds=seconds, last_step=last_step, failure=None)
         return RunOutcome(run_dir=run_dir, seconds=seconds, sentinel_fields=outcome, steps=last_step)
+
+
+def _accepts_state(callback):
+    """Whether ``callback`` takes a third argument (the :class:`RunProgress`); plain ``(step, total)`` callbacks
+    are still served."""
+    try:
+        parameters = inspect.signature(callback).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    positional = [p for p in parameters if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    return len(positional) >= 3 or any(p.kind == p.VAR_POSITIONAL for p in parameters)
 
 
 def liggghts_environment():
@@ -225,7 +298,8 @@ def _update_run_json(run_dir, **fields):
 
 
 class ProgressBoard:
-    """Progress of several concurrent runs on one status line (stderr).
+    """Progress of several concurrent runs on one status line (stderr): each run's stage, with the consolidation
+    criteria against their targets and the shear's percentage and estimated time left.
 
     On a terminal the line is rewritten at most once a second; otherwise (logs, CI) a plain line is printed at
     most every ``interval`` seconds, so long jobs show signs of life without flooding the log.
@@ -237,41 +311,60 @@ class ProgressBoard:
         self.tty = self.stream.isatty()
         self.interval = 1.0 if self.tty else interval
         self.state = {}
+        self.shear_started = {}
         self.done = 0
         self.failed = 0
         self._last = 0.0
         self._lock = threading.Lock()
 
     def callback(self, label):
-        """A ``progress(step, total)`` callback for the run called ``label``."""
-        def report(step, total):
+        """A ``progress(step, total, state)`` callback for the run called ``label``."""
+        def report(step, total, state=None):
             with self._lock:
-                self.state[label] = (step, total)
+                self.state[label] = (step, total, state)
+                if state is not None and state.shear_fraction is not None and label not in self.shear_started:
+                    self.shear_started[label] = (time.monotonic(), state.shear_fraction)
                 self._show()
         return report
 
     def finished(self, label, *, failed=False):
         with self._lock:
             self.state.pop(label, None)
+            self.shear_started.pop(label, None)
             self.done += 1
             self.failed += bool(failed)
             self._show(force=True)
+
+    def _describe(self, label, step, total, state):
+        if state is None:
+            return f"{label} {min(99.0, 100.0 * step / total):.0f}%" if total else f"{label} step {step}"
+        text = f"{label} {state.describe()}"
+        fraction = state.shear_fraction
+        if fraction is not None and label in self.shear_started:
+            started, first = self.shear_started[label]
+            if fraction > first + 0.01:
+                left = (time.monotonic() - started) * (1.0 - fraction) / (fraction - first)
+                text += f", about {_duration(left)} left"
+        return text
 
     def _show(self, force=False):
         now = time.monotonic()
         if not force and now - self._last < self.interval:
             return
         self._last = now
-        running = ", ".join(
-            f"{label} {min(99.0, 100.0 * step / total):.0f}%" if total else f"{label} step {step}"
-            for label, (step, total) in sorted(self.state.items()))
+        running = "; ".join(self._describe(label, *value) for label, value in sorted(self.state.items()))
         failed = f", {self.failed} failed" if self.failed else ""
         line = (f"runs finished {self.done}/{self.total_runs}{failed}, {len(self.state)} running"
                 + (f": {running}" if running else ""))
         if self.tty:
-            self.stream.write("\r" + line[:200].ljust(120))
+            self.stream.write("\r\x1b[2K" + line[:max(80, shutil.get_terminal_size().columns - 1)])
             if self.done == self.total_runs:
                 self.stream.write("\n")
         else:
             self.stream.write(line + "\n")
         self.stream.flush()
+
+
+def _duration(seconds):
+    seconds = max(0, int(round(seconds)))
+    return f"{seconds // 60} min {seconds % 60:02d} s" if seconds >= 60 else f"{seconds} s"

@@ -10,6 +10,17 @@ import pandas as pd
 from ..errors import InputError, ParseError
 
 RESIDUAL_FRACTION = 0.2  # residual strength: mean over the last 20 % of the shear displacement
+# A peak is reached when the (smoothed) maximum is followed by a drop of PEAK_DROP of itself within the rest of
+# the test and lies at least PEAK_MARGIN of the shear path before its end, or when the stress has settled: over
+# the last PLATEAU_FRACTION of the path its fitted trend changes by less than PLATEAU_TOLERANCE of the maximum.
+SMOOTHING_FRACTION = 0.05
+PEAK_DROP = 0.03
+PEAK_MARGIN = 0.1
+PLATEAU_FRACTION = 0.25
+PLATEAU_TOLERANCE = 0.02
+# A test enters an envelope only if its consolidation met its criteria and the normal stress measured while it
+# sheared (mean) is within this fraction of its target.
+SIGMA_TOLERANCE = 0.02
 
 
 def shear_history(raw, *, length_m, width_m):
@@ -46,10 +57,43 @@ class StrengthSummary:
     sigma_mean_kpa: float
     dz_final_mm: float
     dilation_angle_deg: float
+    peak_reached: bool = True
+    peak_kind: str = "drop"  # "drop", "plateau" or "none" (the stress was still rising: the maximum is a bound)
+    dz_min_mm: float = 0.0  # largest contraction (most negative height change) during shearing
+
+
+def peak_state(displacement_mm, tau_kpa):
+    """Whether a shear curve reached its peak: ``(reached, kind)`` with kind ``"drop"``, ``"plateau"`` or
+    ``"none"``.
+
+    The curve is smoothed by a centred running mean over 5 % of its rows. ``"drop"``: the smoothed maximum lies
+    at least 10 % of the shear path before the end and the smoothed stress falls by 3 % of it afterwards.
+    ``"plateau"``: over the last 25 % of the path the least-squares trend of the stress changes by less than 2 % of
+    the smoothed maximum. Otherwise the stress was still rising and the maximum is only a lower bound of the
+    peak.
+    """
+    d = np.asarray(displacement_mm, dtype=float)
+    tau = np.asarray(tau_kpa, dtype=float)
+    window = max(3, int(round(SMOOTHING_FRACTION * len(tau))) | 1)
+    smooth = pd.Series(tau).rolling(window, center=True, min_periods=1).mean().to_numpy()
+    k = int(np.argmax(smooth))
+    top = smooth[k]
+    span = d[-1] - d[0]
+    if top <= 0 or span <= 0:
+        return False, "none"
+    if d[k] <= d[-1] - PEAK_MARGIN * span and smooth[k:].min() <= (1.0 - PEAK_DROP) * top:
+        return True, "drop"
+    tail = d >= d[-1] - PLATEAU_FRACTION * span
+    if tail.sum() >= 3:
+        slope = np.polyfit(d[tail], tau[tail], 1)[0]
+        if abs(slope * PLATEAU_FRACTION * span) < PLATEAU_TOLERANCE * top:
+            return True, "plateau"
+    return False, "none"
 
 
 def strength_summary(history):
-    """Peak shear stress, residual (mean over the last 20 % of displacement), mean normal stress, dilation angle.
+    """Peak shear stress, residual (mean over the last 20 % of displacement), mean normal stress, dilation angle,
+    and whether the peak was reached (:func:`peak_state`).
 
     The dilation angle is the steepest slope of height change against shear displacement, each slope fitted by
     least squares over a window of 10 % of the displacement (positive when the sample dilates).
@@ -63,6 +107,7 @@ def strength_summary(history):
     tail = d >= d[-1] - RESIDUAL_FRACTION * (d[-1] - d[0])
     window = max(3, len(d) // 10)
     slopes = [np.polyfit(d[i:i + window], dz[i:i + window], 1)[0] for i in range(0, len(d) - window + 1)]
+    reached, kind = peak_state(d, tau)
     return StrengthSummary(
         tau_peak_kpa=float(tau[k]),
         displacement_at_peak_mm=float(d[k]),
@@ -70,7 +115,25 @@ def strength_summary(history):
         sigma_mean_kpa=float(history["normal_stress_kpa"].mean()),
         dz_final_mm=float(dz[-1]),
         dilation_angle_deg=float(math.degrees(math.atan(max(slopes)))),
+        peak_reached=reached,
+        peak_kind=kind,
+        dz_min_mm=float(dz.min()),
     )
+
+
+def acceptance(summary, *, sigma_target_kpa, steady):
+    """Why a test may not enter a friction envelope: ``""`` when it may, else the reasons (``; ``-joined).
+
+    A test is refused when its consolidation missed its force and kinetic-energy criteria, or when the mean normal
+    stress measured while it sheared strays more than 2 % from its target."""
+    reasons = []
+    if not steady:
+        reasons.append("consolidation missed its criteria")
+    error = summary.sigma_mean_kpa / sigma_target_kpa - 1.0
+    if not abs(error) <= SIGMA_TOLERANCE:
+        reasons.append(f"normal stress {summary.sigma_mean_kpa:.1f} kPa is {100 * error:+.1f} % off its target "
+                       f"{sigma_target_kpa:g} kPa (allowed {100 * SIGMA_TOLERANCE:g} %)")
+    return "; ".join(reasons)
 
 
 @dataclass(frozen=True)

@@ -61,6 +61,15 @@ class ShearTestResult:
     run_dir: Path
     steady: bool = True  # consolidation met its force and kinetic-energy criteria before the chunk budget ran out
 
+    @property
+    def rejection(self):
+        """Why this test may not enter an envelope ("" when it may): see :func:`analysis.acceptance`."""
+        return analysis.acceptance(self.summary, sigma_target_kpa=self.sigma_kpa, steady=self.steady)
+
+    @property
+    def accepted(self):
+        return not self.rejection
+
     def row(self):
         return {
             "sigma_kpa": self.sigma_kpa,
@@ -76,6 +85,12 @@ class ShearTestResult:
             "coordination_final": self.final.coordination_number,
             "grains": self.final.grains,
             "consolidation_steady": self.steady,
+            "peak_reached": self.summary.peak_reached,
+            "peak_kind": self.summary.peak_kind,
+            "dz_min_mm": self.summary.dz_min_mm,
+            "sigma_error_pct": 100.0 * (self.summary.sigma_mean_kpa / self.sigma_kpa - 1.0),
+            "accepted": self.accepted,
+            "rejected_because": self.rejection,
             "run_dir": str(self.run_dir),
         }
 
@@ -285,16 +300,24 @@ def run_shear_series(settings, sigmas_kpa, shape, out_dir, *, workers=None, prof
 
 
 def finish_series(tests, out_dir):
-    """Envelope, results.csv, envelope.json and PNG plots for finished tests."""
+    """Envelope (of the accepted tests only), results.csv (every test, with ``accepted`` and the reason),
+    envelope.json and PNG plots. Raises InputError when no test may enter an envelope."""
     from .plots import plot_series
 
     tests = sorted(tests, key=lambda t: t.sigma_kpa)
-    envelope = analysis.friction_envelope(
-        [t.sigma_kpa for t in tests], [t.summary.tau_peak_kpa for t in tests],
-        [t.summary.tau_residual_kpa for t in tests], [t.summary.dilation_angle_deg for t in tests])
-    series = SeriesResult(tests, envelope)
+    good = [t for t in tests if t.accepted]
     out_dir = Path(out_dir)
-    write_text_atomic(out_dir / "results.csv", series.table.to_csv(index=False))
-    write_json_atomic(out_dir / "envelope.json", envelope.as_dict())
+    table = pd.DataFrame([t.row() for t in tests])
+    write_text_atomic(out_dir / "results.csv", table.to_csv(index=False))
+    if not good:
+        raise InputError("no test may enter a friction envelope: " + "; ".join(
+            f"{t.run_dir.name}: {t.rejection}" for t in tests) + f" (results in {out_dir / 'results.csv'})")
+    envelope = analysis.friction_envelope(
+        [t.sigma_kpa for t in good], [t.summary.tau_peak_kpa for t in good],
+        [t.summary.tau_residual_kpa for t in good], [t.summary.dilation_angle_deg for t in good])
+    series = SeriesResult(tests, envelope)
+    write_json_atomic(out_dir / "envelope.json", {**envelope.as_dict(),
+                                                  "peak_reached": all(t.summary.peak_reached for t in good),
+                                                  "tests_rejected": len(tests) - len(good)})
     plot_series(series, out_dir)
     return series

@@ -7,6 +7,7 @@ formatting, so no configuration value can inject a LIGGGHTS command.
 import hashlib
 import json
 import math
+import re
 from dataclasses import asdict, dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -223,13 +224,19 @@ class ShearSettings:
     poisson_ratio: float = 0.3
     restitution: float = 0.5
     contact_model: str = "hertz"
-    stiffness_n_per_m: float = 1.0e4  # hooke/stiffness only: kn = kt (N/m)
+    stiffness_n_per_m: float = 1.0e4  # hooke/stiffness only: kn = kt between grains (N/m)
+    wall_stiffness_n_per_m: float | None = None  # hooke/stiffness only: kn = kt grain-wall and grain-platen
+    # quasi-2D, hooke/stiffness: the stiffnesses are per metre of layer width (PFC2D's discs are 1 m thick), so
+    # the spheres' kn is the given value times the layer width (m)
+    stiffness_per_layer_width: bool = False
     timestep_fraction: float = 0.2
     inertial_number: float = 1.0e-3
     shear_displacement_mm: float | None = None  # default 0.15 * box length
     gap_fraction: float = 0.5  # gap between the box halves / D50 (capped below the smallest sub-sphere)
+    gap_mm: float | None = None  # the gap itself (mm), the same for every material of a campaign; overrides
     history_rows: int = 400
     dimension: int = 3  # 2: the quasi-2D monolayer (box_width_mm is then the layer, set from the largest sphere)
+    protocol: str = "default"  # the named protocol these settings come from (odec.shear.protocols)
 
     def __post_init__(self):
         positive_number("sigma_kpa (normal stress)", self.sigma_kpa)
@@ -238,6 +245,15 @@ class ShearSettings:
             raise InputError(f"seed must be a non-negative whole number, got {self.seed!r}")
         for name in ("box_length_mm", "box_width_mm", "density", "youngs_modulus_pa", "stiffness_n_per_m"):
             positive_number(name, getattr(self, name))
+        for name in ("wall_stiffness_n_per_m", "gap_mm"):
+            if getattr(self, name) is not None:
+                positive_number(name, getattr(self, name))
+        if not isinstance(self.stiffness_per_layer_width, bool):
+            raise InputError(f"stiffness_per_layer_width must be true or false, got {self.stiffness_per_layer_width!r}")
+        if self.stiffness_per_layer_width and (self.dimension != 2 or self.contact_model != "hooke/stiffness"):
+            raise InputError("stiffness_per_layer_width applies to the quasi-2D test with hooke/stiffness contacts")
+        if not isinstance(self.protocol, str) or not re.fullmatch(r"[a-z][a-z0-9_-]{0,31}", self.protocol):
+            raise InputError(f"protocol must be a short lower-case name, got {self.protocol!r}")
         number_in_range("friction", self.friction, 0.0, 10.0)
         number_in_range("preparation_friction", self.preparation_friction, 0.0, 10.0)
         number_in_range("wall_friction", self.wall_friction, 0.0, 10.0)
@@ -320,7 +336,10 @@ class DerivedQuantities:
 
 
 def derive(settings, shape):
-    """Time step (Rayleigh time of the smallest sub-sphere), shear velocity (inertial number) and box heights."""
+    """Time step, shear velocity (inertial number) and box heights.
+
+    The time step is ``timestep_fraction`` of the Rayleigh time of the smallest sub-sphere under Hertz contacts,
+    and of :func:`linear_critical_timestep` (from the grains' masses and inertia) under ``hooke/stiffness``."""
     sizes = np.asarray(settings.gradation.sizes_mm) * 1e-3
     fractions = settings.gradation.number_fractions(shape.volume)
     mean_volume = float(np.sum(fractions * shape.volume * sizes ** 3))
@@ -347,8 +366,7 @@ def derive(settings, shape):
         dt = settings.timestep_fraction * rayleigh_time(r_min, settings.density, settings.youngs_modulus_pa,
                                                          settings.poisson_ratio)
     else:
-        m_min = settings.density * 4.0 / 3.0 * math.pi * r_min ** 3
-        dt = settings.timestep_fraction * math.pi * math.sqrt(m_min / settings.stiffness_n_per_m)
+        dt = settings.timestep_fraction * linear_critical_timestep(settings, shape)
     d50 = settings.gradation.d50_mm * 1e-3
     sigma = settings.sigma_kpa * 1e3
     # inertial number I = (v / H) d50 sqrt(rho / sigma)
@@ -356,6 +374,74 @@ def derive(settings, shape):
     steps = int(math.ceil(settings.shear_mm * 1e-3 / (velocity * dt)))
     every = max(1, steps // settings.history_rows)
     return DerivedQuantities(dt, r_min, velocity, estimated_height, lower_height, fill_height, solid, steps, every)
+
+
+def layer_width_m(settings, shape):
+    """Quasi-2D: distance (m) between the frictionless front and back planes, a little more than the largest
+    sphere's diameter. 3D: the box width."""
+    if settings.dimension != 2:
+        return settings.box_width_mm * 1e-3
+    return LAYER_WIDTH_FACTOR * 2.0 * float(shape.radii.max()) * max(settings.gradation.sizes_mm) * 1e-3
+
+
+def contact_stiffness(settings, shape):
+    """(grain-grain, grain-wall) normal stiffness kn = kt in N/m of a ``hooke/stiffness`` test.
+
+    In the quasi-2D test with ``stiffness_per_layer_width`` the settings are per metre of layer width (PFC2D's
+    unit-thickness discs) and are multiplied by the layer width."""
+    grain = settings.stiffness_n_per_m
+    wall = settings.wall_stiffness_n_per_m if settings.wall_stiffness_n_per_m is not None else grain
+    if settings.stiffness_per_layer_width:
+        width = layer_width_m(settings, shape)
+        grain, wall = grain * width, wall * width
+    return float(grain), float(wall)
+
+
+def _unit_vectors(n=96):
+    """``n`` nearly uniform unit vectors (a Fibonacci sphere)."""
+    k = np.arange(n) + 0.5
+    polar = np.arccos(1.0 - 2.0 * k / n)
+    azimuth = np.pi * (1.0 + 5.0 ** 0.5) * k
+    return np.column_stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth), np.cos(polar)])
+
+
+def smallest_contact_mass(shape, *, density=1.0, size=1.0):
+    """The smallest effective mass (kg) that a contact force on the surface of a rigid grain of ``shape`` sees.
+
+    A force along ``n`` at the point ``p`` (from the centre of mass) accelerates that point as a mass m_eff with
+    1 / m_eff = 1 / m + (p x n)^T I^-1 (p x n). The minimum is taken over points on every sub-sphere's surface and
+    over the normal and tangential directions there (kt = kn, so tangential springs count). A sphere gives m / 3.5.
+    """
+    mass = density * shape.volume * size ** 3
+    inverse = np.linalg.inv(density * np.asarray(shape.inertia, dtype=float) * size ** 5)
+    u = _unit_vectors()
+    worst = 0.0
+    for centre, radius in zip(np.asarray(shape.centres) * size, np.asarray(shape.radii) * size):
+        points = centre + radius * u
+        for p, normal in zip(points, u):
+            cross = np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])  # p x . as a matrix
+            form = cross.T @ inverse @ cross  # (p x n)^T I^-1 (p x n) = n^T form n
+            worst = max(worst, float(normal @ form @ normal))
+            plane = np.eye(3) - np.outer(normal, normal)  # tangential directions: the plane normal to n
+            worst = max(worst, float(np.linalg.eigvalsh(plane @ form @ plane).max()))
+    return 1.0 / (1.0 / mass + worst)
+
+
+def linear_critical_timestep(settings, shape):
+    """Critical time step (s) of linear springs on the lightest grain: 2 sqrt(m_eff / k), the stability limit of
+    the velocity-Verlet scheme for one spring.
+
+    ``m_eff`` is :func:`smallest_contact_mass` of the smallest size class (each shape of a mixture). Grain pairs
+    halve it; walls are immovable. The smaller of the grain-grain (stiffness kn) and grain-wall (wall kn) limits
+    is returned; ``timestep_fraction`` of it leaves room for a grain's several contacts at once.
+    """
+    size = min(settings.gradation.sizes_mm) * 1e-3
+    k_grain, k_wall = contact_stiffness(settings, shape)
+    limits = []
+    for member in shape.members:
+        m_eff = smallest_contact_mass(member, density=settings.density, size=size)
+        limits.append(min(2.0 * math.sqrt(0.5 * m_eff / k_grain), 2.0 * math.sqrt(m_eff / k_wall)))
+    return min(limits)
 
 
 def _liggghts_number(value):
@@ -407,14 +493,13 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     d_max = max(settings.gradation.sizes_mm) * 1e-3
     two_d = settings.dimension == 2
     # 2D: the layer between the frictionless planes is a little wider than the largest sphere
-    W = LAYER_WIDTH_FACTOR * 2.0 * shape.radii.max() * d_max if two_d else settings.box_width_mm * 1e-3
+    W = layer_width_m(settings, shape)
     shear = settings.shear_mm * 1e-3
     flange_w = shear + 2.0 * d_max
     # Gap between the halves, as in a laboratory box, kept below 0.9 of the smallest sub-sphere diameter: no grain
     # can pass it, and no clump can wedge a small sphere into it (measured: with a gap of 0.14 mm, tips of the
     # Daytona clump's 0.05 mm spheres sat 0.1 mm deep in the slit).
-    narrowest = 2.0 * shape.smallest_radius * min(settings.gradation.sizes_mm)
-    gap = min(settings.gap_fraction * settings.gradation.d50_mm, 0.9 * narrowest) * 1e-3
+    gap = box_gap_mm(settings, shape) * 1e-3
     zbot = -d.lower_height_m
     zfill_hi = zbot + d.fill_height_m
     zplaten0 = zfill_hi + 0.25 * d_max
@@ -459,7 +544,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "in.shear": template_text("shear3d.in"),
         "params.in": "# odec: parameters of this run (SI units). Generated; edit in.shear's logic, not these.\n"
         + _variables(params),
-        "contact.in": _contact_text(settings),
+        "contact.in": _contact_text(settings, shape),
         "friction.in": _friction_text(settings.friction, settings.wall_friction),
         "consolidate.in": template_text("consolidate.in"),
         "particles.in": _particles_text(settings, shape, seeds),
@@ -504,6 +589,26 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     return ShearInputSet(files=files, parameters=parameters)
 
 
+def default_gap_mm(settings, shape):
+    """The gap (mm) between the box halves when none is given: ``gap_fraction`` D50, kept below 0.9 of the
+    smallest sub-sphere's diameter (no grain can pass it, and no clump can wedge a small sphere into it; measured:
+    with a gap of 0.14 mm, tips of the Daytona clump's 0.05 mm spheres sat 0.1 mm deep in the slit)."""
+    narrowest = 2.0 * shape.smallest_radius * min(settings.gradation.sizes_mm)
+    return min(settings.gap_fraction * settings.gradation.d50_mm, 0.9 * narrowest)
+
+
+def box_gap_mm(settings, shape):
+    """The gap (mm) of this test: ``gap_mm`` if given (refused when a sub-sphere could slip into it), else
+    :func:`default_gap_mm`. A campaign gives every material the same ``gap_mm``."""
+    if settings.gap_mm is None:
+        return default_gap_mm(settings, shape)
+    narrowest = 2.0 * shape.smallest_radius * min(settings.gradation.sizes_mm)
+    if settings.gap_mm > narrowest:
+        raise InputError(f"gap_mm {settings.gap_mm:g} mm is wider than the smallest sub-sphere of {shape.name!r} "
+                         f"({narrowest:.4g} mm across): grains could slip between the box halves")
+    return float(settings.gap_mm)
+
+
 def _walls_text(two_d):
     """The wall meshes: lower and upper box (type 2), in 2D also the frictionless front and back planes (type 3)."""
     lines = ["# odec: box meshes; the platen joins them after settling.",
@@ -528,7 +633,7 @@ def _friction_text(friction, wall_friction):
             + " ".join(_liggghts_number(float(v)) for row in mu for v in row) + "\n")
 
 
-def _contact_text(s):
+def _contact_text(s, shape):
     n_types = 3
     lines = ["# odec: contact model. Atom types: 1 grains, 2 box walls, 3 frictionless platen."]
     if s.contact_model == "hertz":
@@ -537,18 +642,21 @@ def _contact_text(s):
     else:
         lines.append("variable        wall_model string hooke/stiffness")
         lines.append("pair_style      gran model hooke/stiffness tangential history")
-        kn = _liggghts_number(float(s.stiffness_n_per_m))
-        kt = _liggghts_number(float(s.stiffness_n_per_m))
-        lines.append(f"fix             m_kn all property/global kn peratomtypepair {n_types} " + " ".join([kn] * 9))
-        lines.append(f"fix             m_kt all property/global kt peratomtypepair {n_types} " + " ".join([kt] * 9))
+        k_grain, k_wall = contact_stiffness(s, shape)
+        # kn = kt per pair of atom types: grain-grain, grain-wall and grain-platen (wall-wall never touch)
+        matrix = [[k_grain, k_wall, k_wall], [k_wall, k_wall, k_wall], [k_wall, k_wall, k_wall]]
+        values = " ".join(_liggghts_number(float(v)) for row in matrix for v in row)
+        lines.append(f"fix             m_kn all property/global kn peratomtypepair {n_types} {values}")
+        lines.append(f"fix             m_kt all property/global kt peratomtypepair {n_types} {values}")
         # viscous damping (per unit effective mass, 1/s) giving the restitution for a median grain pair
         d50 = s.gradation.d50_mm * 1e-3
         m_eff = 0.5 * s.density * math.pi / 6.0 * d50 ** 3
         log_e = math.log(s.restitution)
         zeta = -log_e / math.sqrt(math.pi ** 2 + log_e ** 2)
-        gamma = _liggghts_number(2.0 * zeta * math.sqrt(s.stiffness_n_per_m / m_eff))
-        lines.append(f"fix             m_gn all property/global gamman peratomtypepair {n_types} " + " ".join([gamma] * 9))
-        lines.append(f"fix             m_gt all property/global gammat peratomtypepair {n_types} " + " ".join([gamma] * 9))
+        gammas = [[2.0 * zeta * math.sqrt(k / m_eff) for k in row] for row in matrix]
+        gamma = " ".join(_liggghts_number(float(v)) for row in gammas for v in row)
+        lines.append(f"fix             m_gn all property/global gamman peratomtypepair {n_types} {gamma}")
+        lines.append(f"fix             m_gt all property/global gammat peratomtypepair {n_types} {gamma}")
     lines.append("pair_coeff      * *")
     e = _liggghts_number(float(s.youngs_modulus_pa))
     nu = _liggghts_number(float(s.poisson_ratio))
@@ -614,7 +722,7 @@ def _particles_text(s, shape, seeds):
         lines.append("fix             integrate all nve/sphere")
         lines.append("compute         ke_sph all ke")
         lines.append("variable        ke_grains equal c_ke_sph")
-        lines.append('variable        dump_columns string "id type x y z radius"')
+        lines.append('variable        dump_columns string "id type x y z vx vy vz radius"')
     else:
         # spatial sorting of atoms (LIGGGHTS' default, every 1000 steps) speeds plain spheres up by about 10 %; it
         # slowed the Daytona clumps down by 15 %, so clumps keep their insertion order
@@ -622,7 +730,7 @@ def _particles_text(s, shape, seeds):
         lines.append("fix             integrate all multisphere")
         lines.append("compute         ke_ms all ke/multisphere")
         lines.append("variable        ke_grains equal c_ke_ms")
-        lines.append('variable        dump_columns string "id mol type x y z radius"')
+        lines.append('variable        dump_columns string "id mol type x y z vx vy vz radius"')
     return "\n".join(lines) + "\n"
 
 

@@ -1,0 +1,226 @@
+"""Named shear protocols (the dissertation's set-up), one gap per campaign, per-pair contact stiffness, the linear
+time step, ``--only``, and which tests may enter an envelope (issue 14)."""
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from odec.campaigns.plan import plan_campaign, select_runs
+from odec.campaigns.spec import campaign_from_dict, load_campaign
+from odec.errors import InputError
+from odec.shear import analysis
+from odec.shear.protocols import PROTOCOLS, get_protocol, series
+from odec.shear.run import ShearTestResult, finish_series, load_shape
+from odec.shear.setup import (GrainShape, ShearSettings, contact_stiffness, derive, layer_width_m,
+                              linear_critical_timestep, make_input_set, smallest_contact_mass)
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _campaign(**tables):
+    data = {"campaign": {"name": "p"}, "material": [{"name": "spheres", "particles": "spheres"}],
+            "grid": {"normal_stress_kpa": [100, 200]}, "box": {"grains": 200, "length_mm": 2.8, "width_mm": 2.8}}
+    for key, value in tables.items():
+        data[key] = value if isinstance(value, list) else {**data.get(key, {}), **value}
+    return campaign_from_dict(data, REPO / "workflows" / "p.toml")
+
+
+def test_dissertation_protocol_states_chapter_7():
+    p = get_protocol("dissertation")
+    s3, s2 = p.settings_for(3), p.settings_for(2)
+    # PFC's linear model: two springs of 1e3 N/m in series
+    assert s3["stiffness_n_per_m"] == pytest.approx(500.0)
+    assert s2["stiffness_n_per_m"] == pytest.approx(5e6) and s2["stiffness_per_layer_width"]
+    assert s3["wall_stiffness_n_per_m"] > s3["stiffness_n_per_m"]
+    assert (s3["grains"], s3["box_length_mm"], s3["box_width_mm"]) == (800, 4.0, 4.0)
+    assert (s2["grains"], s2["box_length_mm"]) == (416, 12.0)
+    assert s3["friction"] == s2["friction"] == 0.5 and s3["density"] == 2500.0
+    assert p.assemblies == 3
+    assert p.shear_for(3, rounded=True) == 1.6 and p.shear_for(3, rounded=False) == 2.1
+    assert p.shear_for(2, rounded=True) == 2.8 and p.shear_for(2, rounded=False) == 3.0
+    assert get_protocol("default").shear_for(3, rounded=False) is None
+    assert series(1e3, 1e3) == pytest.approx(500.0)
+
+
+def test_unknown_protocol_is_refused_with_the_known_ones():
+    with pytest.raises(InputError, match="dissertation"):
+        get_protocol("das2009")
+    with pytest.raises(InputError, match=r"\[campaign\]\.protocol"):
+        _campaign(campaign={"name": "p", "protocol": "das2009"})
+
+
+def test_shipped_dissertation_workflows_use_the_protocol():
+    t72 = plan_campaign(load_campaign(REPO / "workflows" / "table7_2.toml"))
+    t71 = plan_campaign(load_campaign(REPO / "workflows" / "table7_1.toml"))
+    for runs, dimension in ((t72, 3), (t71, 2)):
+        assert {r.settings.protocol for r in runs} == {"dissertation"}
+        assert {r.settings.contact_model for r in runs} == {"hooke/stiffness"}
+        assert {r.assembly for r in runs} == {1, 2, 3}
+        assert len({r.settings.gap_mm for r in runs}) == 1  # one box for every material
+    shear = {(r.material, r.dimension): r.settings.shear_mm for r in t72 + t71}
+    assert shear == {("daytona", 3): 2.1, ("spheres", 3): 1.6, ("daytona", 2): 3.0, ("discs", 2): 2.8}
+    assert {r.settings.grains for r in t72} == {800} and {r.settings.grains for r in t71} == {416}
+
+
+def test_campaign_keys_override_the_protocol():
+    c = _campaign(campaign={"name": "p", "protocol": "dissertation"}, contact={"wall_stiffness_n_per_m": 2e4},
+                  numerics={"inertial_number": 1e-3})
+    s = plan_campaign(c)[0].settings
+    assert s.wall_stiffness_n_per_m == 2e4 and s.inertial_number == 1e-3
+    assert s.stiffness_n_per_m == pytest.approx(500.0)  # the protocol's, not given in the file
+    assert s.grains == 200  # [box] given
+
+
+def test_one_gap_for_every_material_of_a_campaign():
+    data = {"material": [{"name": "spheres", "particles": "spheres"},
+                         {"name": "daytona", "clump_3d": "daytona-beach-3d-1"}]}
+    runs = plan_campaign(_campaign(**data))
+    gaps = {r.material: r.settings.gap_mm for r in runs}
+    assert gaps["spheres"] == gaps["daytona"]
+    daytona, _ = load_shape("daytona-beach-3d-1")
+    assert gaps["daytona"] < 2 * daytona.smallest_radius * min(runs[0].settings.gradation.sizes_mm)
+    given = _campaign(box={"gap_mm": 0.05})
+    assert {r.settings.gap_mm for r in plan_campaign(given)} == {0.05}
+
+
+def test_a_gap_wider_than_the_smallest_subsphere_is_refused():
+    daytona, _ = load_shape("daytona-beach-3d-1")
+    settings = ShearSettings(grains=200, box_length_mm=2.8, box_width_mm=2.8, gap_mm=0.2)
+    with pytest.raises(InputError, match="gap_mm 0.2 mm is wider than the smallest sub-sphere"):
+        make_input_set(settings, daytona)
+    narrow = make_input_set(replace(settings, gap_mm=0.02), daytona)
+    assert narrow.parameters["settings"]["gap_mm"] == 0.02
+
+
+def test_contact_stiffness_is_set_per_pair_of_atom_types():
+    s = ShearSettings(grains=200, box_length_mm=2.8, box_width_mm=2.8, contact_model="hooke/stiffness",
+                      stiffness_n_per_m=500.0, wall_stiffness_n_per_m=5000.0)
+    text = make_input_set(s, GrainShape.sphere()).files["contact.in"]
+    kn = next(line for line in text.splitlines() if " kn peratomtypepair" in line).split()[-9:]
+    assert [float(v) for v in kn] == [500.0] + [5000.0] * 8  # grain-grain, then every pair with a wall
+
+
+def test_quasi_2d_stiffness_per_layer_width():
+    s = ShearSettings(grains=200, box_length_mm=8.0, dimension=2, contact_model="hooke/stiffness",
+                      stiffness_n_per_m=5e6, wall_stiffness_n_per_m=5e7, stiffness_per_layer_width=True)
+    disc = GrainShape.disc()
+    width = layer_width_m(s, disc)
+    assert width == pytest.approx(1.1 * max(s.gradation.sizes_mm) * 1e-3)
+    assert contact_stiffness(s, disc) == pytest.approx((5e6 * width, 5e7 * width))
+    with pytest.raises(InputError, match="quasi-2D"):
+        ShearSettings(contact_model="hooke/stiffness", stiffness_per_layer_width=True)
+
+
+def test_smallest_contact_mass_of_a_sphere_and_a_clump():
+    sphere = GrainShape.sphere()
+    # a tangential force at the surface of a solid sphere: 1/m + r^2/I = 3.5/m
+    assert smallest_contact_mass(sphere) == pytest.approx(sphere.volume / 3.5, rel=1e-3)
+    daytona, _ = load_shape("daytona-beach-3d-1")
+    assert 0 < smallest_contact_mass(daytona) < smallest_contact_mass(sphere)
+
+
+def test_linear_time_step_follows_mass_and_stiffness():
+    s = ShearSettings(grains=200, box_length_mm=2.8, box_width_mm=2.8, contact_model="hooke/stiffness",
+                      stiffness_n_per_m=500.0)
+    sphere = GrainShape.sphere()
+    size = min(s.gradation.sizes_mm) * 1e-3
+    m_eff = s.density * math.pi / 6 * size ** 3 / 3.5
+    # walls as stiff as grains: a grain pair (half the effective mass) sets the limit 2 sqrt(m_eff / 2 k)
+    assert linear_critical_timestep(s, sphere) == pytest.approx(2 * math.sqrt(0.5 * m_eff / 500.0), rel=1e-3)
+    # walls 4 times stiffer: the wall contact (an immovable partner) sets it, 2 sqrt(m_eff / k_wall)
+    stiff = replace(s, wall_stiffness_n_per_m=2000.0)
+    assert linear_critical_timestep(stiff, sphere) == pytest.approx(2 * math.sqrt(m_eff / 2000.0), rel=1e-3)
+    assert derive(s, sphere).timestep_s == pytest.approx(s.timestep_fraction * linear_critical_timestep(s, sphere))
+
+
+def test_only_selects_runs_by_label_or_key():
+    runs = plan_campaign(_campaign())
+    assert [r.label for r in select_runs(runs, [runs[1].label])] == [runs[1].label]
+    assert select_runs(runs, [runs[0].key]) == [runs[0]]
+    assert select_runs(runs, None) == runs
+    with pytest.raises(InputError, match="no run called 'nope'.*spheres-3d-100kPa-a1"):
+        select_runs(runs, ["nope"])
+
+
+def _curve(tau):
+    d = np.linspace(0.0, 1.0, len(tau))
+    return d, np.asarray(tau, dtype=float)
+
+
+def test_a_curve_still_rising_has_not_reached_its_peak():
+    d, tau = _curve(100 * np.sqrt(np.linspace(0.01, 1.0, 400)))
+    assert analysis.peak_state(d, tau) == (False, "none")
+
+
+def test_a_peak_followed_by_a_drop_is_reached():
+    x = np.linspace(0, 1, 400)
+    d, tau = _curve(np.where(x < 0.3, 100 * x / 0.3, 100 - 30 * (x - 0.3)))
+    assert analysis.peak_state(d, tau) == (True, "drop")
+
+
+def test_a_settled_plateau_is_reached_even_with_its_maximum_late():
+    rng = np.random.default_rng(0)
+    x = np.linspace(0, 1, 400)
+    d, tau = _curve(100 * np.minimum(x / 0.2, 1.0) + rng.normal(0, 0.3, x.size))
+    reached, kind = analysis.peak_state(d, tau)
+    assert reached
+
+
+def test_a_maximum_at_the_end_after_a_dip_is_not_a_peak():
+    x = np.linspace(0, 1, 400)
+    d, tau = _curve(np.where(x < 0.3, 90 * x / 0.3, np.where(x < 0.6, 90 - 20 * (x - 0.3), 84 + 80 * (x - 0.6))))
+    assert analysis.peak_state(d, tau) == (False, "none")
+
+
+def _summary(sigma_mean, peak=100.0, reached=True):
+    return analysis.StrengthSummary(peak, 0.2, 0.8 * peak, sigma_mean, 0.01, 3.0, reached,
+                                    "drop" if reached else "none", -0.005)
+
+
+def test_acceptance_of_a_test():
+    assert analysis.acceptance(_summary(201.0), sigma_target_kpa=200.0, steady=True) == ""
+    assert "consolidation missed" in analysis.acceptance(_summary(200.0), sigma_target_kpa=200.0, steady=False)
+    reason = analysis.acceptance(_summary(205.0), sigma_target_kpa=200.0, steady=True)
+    assert "+2.5 % off its target 200 kPa" in reason
+    assert analysis.acceptance(_summary(float("nan")), sigma_target_kpa=200.0, steady=True)
+
+
+def _result(tmp_path, sigma, tau, *, sigma_mean=None, steady=True, reached=True):
+    history = pd.DataFrame({"shear_displacement_mm": np.linspace(0, 0.6, 50), "shear_stress_kpa": tau,
+                            "normal_stress_kpa": sigma, "dz_mm": np.linspace(0, 0.01, 50)})
+    packing = analysis.PackingState(0.6, 5.0, 100, 250)
+    run_dir = tmp_path / f"run{sigma:g}"
+    run_dir.mkdir()
+    return ShearTestResult(sigma, _summary(sigma if sigma_mean is None else sigma_mean, tau, reached), packing,
+                           packing, history, run_dir, steady=steady)
+
+
+def test_rejected_tests_never_enter_the_envelope(tmp_path):
+    tests = [_result(tmp_path, 100.0, 50.0), _result(tmp_path, 200.0, 100.0),
+             _result(tmp_path, 150.0, 150.0, sigma_mean=204.7)]  # the servo held 204.7 kPa for 150
+    series_ = finish_series(tests, tmp_path)
+    assert series_.envelope.points == 2
+    assert series_.envelope.phi_peak_deg == pytest.approx(math.degrees(math.atan(0.5)))
+    table = pd.read_csv(tmp_path / "results.csv")
+    assert table["accepted"].tolist() == [True, False, True]
+    assert "off its target" in table.loc[1, "rejected_because"]
+
+
+def test_no_envelope_when_every_test_is_rejected(tmp_path):
+    tests = [_result(tmp_path, 100.0, 50.0, steady=False), _result(tmp_path, 200.0, 100.0, steady=False)]
+    with pytest.raises(InputError, match="no test may enter a friction envelope"):
+        finish_series(tests, tmp_path)
+    assert (tmp_path / "results.csv").exists()
+
+
+def test_every_protocol_makes_valid_settings():
+    for protocol in PROTOCOLS.values():
+        for dimension in (2, 3):
+            fields = protocol.settings_for(dimension)
+            fields.setdefault("box_length_mm", 12.0 if dimension == 2 else 4.0)
+            s = ShearSettings(dimension=dimension, protocol=protocol.name, **fields)
+            assert derive(s, GrainShape.disc() if dimension == 2 else GrainShape.sphere()).timestep_s > 0
