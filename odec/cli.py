@@ -265,18 +265,19 @@ def load_grain_mask(path, *, voxel_size_mm=None, voxels_across=100, size_mm=None
     meshes and VCCTL ``.dat`` spherical-harmonic grains (voxelised ``voxels_across`` voxels across the equivalent
     diameter). A file holding several grains is refused: give one grain, or cut it out first. A ``.npy`` mask is
     used as it is (the clump's coordinates are then the array's); other inputs give the grain's cropped mask."""
-    from .descriptors.files import input_dimension, load_2d_grains, load_3d_grains
+    from .descriptors.files import (check_slice_folder, check_voxel_size, input_dimension, load_2d_grains,
+                                    load_3d_grains)
     from .errors import InputError
 
     import numpy as np
 
-    from .validation import positive_number
-
     path = Path(path)
+    voxel_size_mm = check_voxel_size(path, voxel_size_mm)
+    check_slice_folder(path)
     if path.suffix.lower() == ".npy":  # kept as given, so the clump's coordinates are the array's
         if voxel_size_mm is None:
             raise InputError(f"{str(path)!r}: a .npy mask needs --voxel-size MM")
-        h = positive_number("voxel size (mm)", voxel_size_mm)
+        h = voxel_size_mm
         try:
             mask = np.load(path, allow_pickle=False)
         except (OSError, ValueError) as exc:
@@ -343,7 +344,7 @@ def cmd_describe(args):
         sample = describe_files_3d(args.inputs, args.pixel_size, args.output, sh_degree=args.sh_degree,
                                    progress=_describe_progress, load_options=load)
         columns = ["equivalent_diameter_mm", "flatness", "elongation", "wadell_sphericity", "krumbein_sphericity",
-                   "convexity", "angularity_index_deg", "sh_rms_error_rel"]
+                   "intercept_sphericity", "convexity", "angularity_index_deg", "sh_rms_error_rel"]
     else:
         if args.pixel_size is None:
             raise InputError("2D images and masks need --pixel-size MM")
@@ -360,12 +361,32 @@ def cmd_describe(args):
     for reason, count in sorted(reasons.items()):
         print(f"  skipped {count}: {reason}")
     print(table[columns].describe().loc[["mean", "std", "min", "max"]].round(4).to_string())
+    if three_d:
+        _note_coefficient_files(args.inputs, table, args.size_mm)
     if three_d and not table["star_shaped"].all():
         print(f"  {int((~table['star_shaped']).sum())} grain(s) not star-shaped about their centroid: no "
               f"spherical-harmonic expansion for them (sh_* columns empty)")
     for kind, path in sample.paths.items():
         print(f"  {kind:<24} {path}")
     return 0
+
+
+def _note_coefficient_files(inputs, table, size_mm):
+    """State the unit assumed for spherical-harmonic files, the degree they were refit at, and flag spheres."""
+    from .descriptors.files import HARMONIC_SUFFIXES
+
+    if not any(Path(p).suffix.lower() in HARMONIC_SUFFIXES for p in inputs):
+        return
+    print("  note: spherical-harmonic (.dat) coefficients state no unit; "
+          + (f"each grain was rescaled to an equivalent diameter of {size_mm:g} mm (--size-mm)" if size_mm else
+             "they were read as millimetres (give --size-mm to set the grains' size)"))
+    rows = table[table["sh_source_degree"].notna()]
+    if len(rows):
+        refit = sorted({int(d) for d in rows["sh_degree"].dropna()})
+        print(f"  note: .dat grains refit at degree {', '.join(map(str, refit))} (their files' own degree unless "
+              f"--sh-degree is given)")
+    for _, row in rows[rows["sh_source_degree"] == 0].iterrows():
+        print(f"  note: {row['source']} holds only degree 0: it describes a sphere")
 
 
 def cmd_render(args):
@@ -547,7 +568,8 @@ def build_parser():
     p.add_argument("--voxel-size", type=float, help="voxel (pixel) size in mm, for .npy masks")
     p.add_argument("--voxels-across", type=int, default=100,
                    help="voxels across the equivalent diameter when voxelising a .dat grain, default 100")
-    p.add_argument("--size-mm", type=float, help="rescale a .dat grain to this equivalent diameter (mm)")
+    p.add_argument("--size-mm", type=float, help="rescale a .dat grain to this equivalent diameter (mm); without "
+                                                 "it its coefficients (which state no unit) are read as mm")
     p.add_argument("--density", type=float, default=2500.0, help="grain density for mass properties (kg/m3)")
     p.add_argument("--protrusion", type=float, default=0.0,
                    help="voxels added to each inscribed radius: fewer spheres, more excess (default 0)")
@@ -574,9 +596,12 @@ def build_parser():
     p.add_argument("--spectrum", action="store_true", help="2D: also plot the mean amplitude spectrum")
     p.add_argument("--voxels-across", type=int, default=100,
                    help="3D meshes and SH files: voxels across the equivalent diameter (default 100)")
-    p.add_argument("--size-mm", type=float, help="SH files: rescale to this equivalent diameter (mm)")
+    p.add_argument("--size-mm", type=float,
+                   help="SH files: rescale to this equivalent diameter (mm); without it their coefficients (which "
+                        "state no unit) are read as mm")
     p.add_argument("--repair", action="store_true", help="meshes: try to fill holes of a mesh that is not watertight")
-    p.add_argument("--sh-degree", type=int, default=20, help="3D: spherical-harmonic degree (default 20)")
+    p.add_argument("--sh-degree", type=int,
+                   help="3D: spherical-harmonic degree (default: a .dat file's own degree, else 20)")
     p.set_defaults(func=cmd_describe)
 
     p = sub.add_parser("render", help="PNG of a 3D grain and of its spherical-harmonic reconstruction")
@@ -584,7 +609,9 @@ def build_parser():
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
     p.add_argument("--voxel-size", type=float, metavar="MM", help="voxel side in mm (masks and CT stacks)")
     p.add_argument("--voxels-across", type=int, default=100, help="meshes and SH files (default 100)")
-    p.add_argument("--size-mm", type=float, help="SH files: rescale to this equivalent diameter (mm)")
+    p.add_argument("--size-mm", type=float,
+                   help="SH files: rescale to this equivalent diameter (mm); without it their coefficients (which "
+                        "state no unit) are read as mm")
     p.add_argument("--repair", action="store_true", help="meshes: try to fill holes")
     p.add_argument("--sh-degree", type=int, default=20, help="degree of the reconstruction (default 20)")
     p.add_argument("--no-reconstruction", action="store_true", help="only the grain")
@@ -626,9 +653,35 @@ def build_parser():
 
     add_campaign_parser(sub)
 
+    p = sub.add_parser("examples", help="list the real CT grains shipped with odec (use them as example:NAME)")
+    p.set_defaults(func=cmd_examples)
     p = sub.add_parser("liggghts", help="show the LIGGGHTS binary odec will use and its version")
     p.set_defaults(func=cmd_liggghts)
     return parser
+
+
+def _resolve_examples(args):
+    """``example:NAME`` in a grain-file argument stands for a grain shipped with odec (``odec examples``)."""
+    from .examples import resolve_input
+
+    for name in ("grain", "inputs", "files"):
+        value = getattr(args, name, None)
+        if isinstance(value, str):
+            setattr(args, name, resolve_input(value))
+        elif isinstance(value, list):
+            setattr(args, name, [resolve_input(v) for v in value])
+
+
+def cmd_examples(args):
+    from .examples import example_grain_names, example_grain_path
+
+    print("Real CT-scanned sand grains shipped with odec (VCCTL MA106A-1-fine, MIT licence; provenance in "
+          f"{example_grain_path(example_grain_names()[0]).parent}):")
+    for name in example_grain_names():
+        print(f"  example:{name:<14} {example_grain_path(name).name}")
+    print("Use them wherever odec takes a grain file, e.g. 'odec describe example:ma106a-00002 --size-mm 0.4' or "
+          "'odec clump example:ma106a-00013 --size-mm 0.4 -o grain13'.")
+    return 0
 
 
 def main(argv=None):
@@ -641,6 +694,7 @@ def main(argv=None):
         if not getattr(args, "func", None):
             parser.print_help()
             return 2
+        _resolve_examples(args)
         return args.func(args)
     except OdecError as error:
         print(f"odec: error: {error}", file=sys.stderr)

@@ -2,6 +2,15 @@ import shutil
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
+
+# Property tests: the README's test command (and so CI) selects "ci", derandomized, so every run tries the same
+# examples and a failure is reproducible; "explore" tries many random ones (benchmarks/robustness_figures.py
+# explores wider still). Select with --hypothesis-profile=NAME.
+settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+settings.register_profile("explore", max_examples=500, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 DATA = Path(__file__).parent / "data"
 

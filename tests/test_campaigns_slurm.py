@@ -47,3 +47,41 @@ def test_two_run_campaign_through_slurm_matches_a_local_run(tmp_path, slurm):
     status = subprocess.run(ODEC + ["campaign", "status", str(campaign_file), "--output", str(on_slurm)],
                             capture_output=True, text=True, timeout=120)
     assert status.returncode == 0 and "2 done" in status.stdout
+
+
+def test_a_task_killed_by_scancel_is_reported_and_run_again(tmp_path, slurm):
+    """scancel of a running task: the campaign reports the SLURM state, the run is 'interrupted', not done, and the
+    next 'odec campaign run' runs it to the end."""
+    import json
+    import time
+
+    campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1)
+    campaign_file.write_text(campaign_file.read_text().replace("shear_mm = 0.06", "shear_mm = 1.5"))
+    out = tmp_path / "cancelled"
+    log = open(tmp_path / "campaign.log", "w")
+    proc = subprocess.Popen(ODEC + ["campaign", "run", str(campaign_file), "--output", str(out), "--executor",
+                                    "slurm"], stdout=log, stderr=subprocess.STDOUT, text=True)
+    deadline = time.time() + 300
+    running = None
+    while time.time() < deadline and running is None:
+        for record in (out / "runs").glob("*/run.json") if (out / "runs").exists() else ():
+            screen = record.parent / "screen.txt"
+            if json.loads(record.read_text()).get("status") == "running" and screen.exists() and \
+                    "ODEC_STAGE settle" in screen.read_text():
+                running = record.parent
+        time.sleep(0.5)
+    assert running is not None, (tmp_path / "campaign.log").read_text()
+    jobs = json.loads((out / "slurm" / "jobs.json").read_text())["jobs"]
+    subprocess.run(["scancel", jobs[0]["job_id"].split("_")[0]], check=True)
+    assert proc.wait(timeout=180) == 1
+    log.close()
+    text = (tmp_path / "campaign.log").read_text()
+    assert "CANCELLED" in text, text
+    status = subprocess.run(ODEC + ["campaign", "status", str(campaign_file), "--output", str(out)],
+                            capture_output=True, text=True, timeout=120)
+    assert status.returncode == 1
+    assert "interrupted" in status.stdout and "SLURM task" in status.stdout and "CANCELLED" in status.stdout
+    again = subprocess.run(ODEC + ["campaign", "run", str(campaign_file), "--output", str(out)],
+                           capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr + again.stdout
+    assert "1 done" in again.stdout

@@ -14,18 +14,14 @@ from odec.descriptors import shape3d
 from odec.descriptors.describe3d import COLUMNS_3D, describe_grain3d
 from odec.descriptors.spherical import fit_harmonics, reconstruction_mesh
 from odec.errors import InputError
+from odec.examples import example_grain_names, example_grain_path
 from odec.grains.grain3d import (grain_from_mesh, grain_from_sh, grain_from_voxels, grains_from_ct, read_ct_stack,
                                  segment_volume, voxelize_mesh)
 from odec.grains.harmonics import format_anm, read_anm, sh_radius
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "vcctl-ma106a-fine"
-
-
 def vcctl_files():
-    files = sorted(DATA.glob("*.dat"))
-    if not files:
-        pytest.skip(f"the real VCCTL grains are not at {DATA} (they ship in ../shared/data)")
-    return files
+    """The real VCCTL grains shipped with odec (odec/examples)."""
+    return [example_grain_path(name) for name in example_grain_names()]
 
 
 def ball(radius, pad=4, offset=0.37):
@@ -69,6 +65,7 @@ def test_sphere():
     assert row["surface_area_mm2"] == pytest.approx(4 * np.pi * 0.3 ** 2, rel=0.01)
     assert row["wadell_sphericity"] == pytest.approx(1.0, abs=0.01)
     assert row["krumbein_sphericity"] == pytest.approx(1.0, abs=0.03)
+    assert row["intercept_sphericity"] == pytest.approx(1.0, abs=0.01)
     assert row["flatness"] == pytest.approx(1.0, abs=0.01) and row["elongation"] == pytest.approx(1.0, abs=0.01)
     assert row["convexity"] == pytest.approx(1.0, abs=0.005)
     assert row["lees_sphericity"] == pytest.approx(12.8 / (3 + 6 * np.sqrt(3)), abs=0.005)
@@ -102,6 +99,10 @@ def test_ellipsoid_volume_area_and_axes():
     assert row["flatness"] == pytest.approx(p, abs=0.02) and row["elongation"] == pytest.approx(q, abs=0.02)
     assert row["lees_shape_factor"] == pytest.approx(p / q, abs=0.04)
     assert row["lees_sphericity"] == pytest.approx(shape3d.lees_sphericity(p, q), abs=0.01)
+    # Krumbein's intercept sphericity (b c / a^2)^(1/3) and the dissertation's volume ratio b c / a^2 (the
+    # circumscribing sphere has radius a): two different numbers for one shape
+    assert row["intercept_sphericity"] == pytest.approx((b * c / a ** 2) ** (1 / 3), abs=0.02)
+    assert row["krumbein_sphericity"] == pytest.approx(b * c / a ** 2, abs=0.02)
     assert row["convexity"] == pytest.approx(1.0, abs=0.01)
     # the three principal views are ellipses of axis ratios a/b, a/c, b/c
     ratios = sorted(v["aspect_ratio"] for v in described("ellipsoid").views)
@@ -355,13 +356,13 @@ def test_describe_render_and_virtual_sand_commands(tmp_path, capsys):
 
 
 def test_virtual_sand_matches_the_real_grains_descriptors():
-    """Twelve virtual grains from the twelve real ones: sphericity, flatness and elongation means within the real
-    sample's spread (one standard deviation)."""
+    """Twelve virtual grains from the real ones shipped with odec: sphericity, flatness and elongation means within
+    the real sample's spread (one standard deviation)."""
     from odec.grains.virtual import ShapeModel, degree_spectrum, virtual_grains
 
     real = [read_anm(p) for p in vcctl_files()]
     model = ShapeModel.from_coefficients(real, degree=12)
-    virtual = virtual_grains(model, len(real), seed=1)
+    virtual = virtual_grains(model, 12, seed=1)
     assert virtual_grains(model, 2, seed=1)[1][(3, 1)] == virtual[1][(3, 1)]  # seeded
 
     def descriptors(sets):

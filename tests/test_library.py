@@ -25,8 +25,9 @@ from odec.library.export import clump_by_index, library_tables, multisphere_text
 from odec.library.ingest import AddSettings, add_files
 from odec.library.store import SCHEMA_VERSION, ShapeLibrary, check_sample_name
 from odec.clumps.io import parse_multisphere
+from odec.examples import example_grain_path
 
-VCCTL = Path(__file__).resolve().parents[2] / "shared" / "data" / "vcctl-ma106a-fine"
+VCCTL = example_grain_path("ma106a-00002").parent  # the real CT grains shipped with odec
 ODEC = [sys.executable, "-m", "odec.cli"]
 MICHIGAN_2D = [8, 12, 10, 10]  # discs per particle, table 7.6
 
@@ -191,7 +192,6 @@ def test_add_2d_grains_is_resumable_and_refuses_duplicates(tmp_path, library):
     assert counts(library.path) == before
 
 
-@pytest.mark.skipif(not VCCTL.exists(), reason="shared CT data not found")
 def test_add_3d_grain_and_export_its_clump(tmp_path, library, capsys):
     grain = VCCTL / "MA106A-1-fine-anm-00004.dat"
     report = add_files(library, "MA106A", [grain], AddSettings(voxels_across=40), create_sample={})
@@ -311,7 +311,6 @@ def test_two_concurrent_adds_do_not_corrupt_the_library(tmp_path):
         assert lib.integrity_problems() == []
 
 
-@pytest.mark.skipif(not VCCTL.exists(), reason="shared CT data not found")
 def test_killed_add_leaves_only_whole_grains_and_resumes(tmp_path):
     db = tmp_path / "library.sqlite"
     ShapeLibrary(db).close()

@@ -13,8 +13,9 @@ from odec.clumps.coverage import odec_clump
 from odec.clumps.report import clump_report
 from odec.clumps.skeleton import das_skeleton, inscribed_radius, library_skeleton, maximal_ball_centres
 from odec.errors import InputError
+from odec.examples import example_grain_path
 
-VCCTL = Path(__file__).resolve().parents[2] / "shared" / "data" / "vcctl-ma106a-fine"
+VCCTL = example_grain_path("ma106a-00013").parent  # the real CT grains shipped with odec
 
 
 def ball(radius, ndim=3, pad=3):
@@ -24,8 +25,6 @@ def ball(radius, ndim=3, pad=3):
 
 
 def real_grain(number, voxels_across):
-    if not VCCTL.is_dir():
-        pytest.skip(f"real VCCTL grains not found at {VCCTL} (they come with ../shared/data)")
     mask, h = _voxelised(number, voxels_across)
     return mask.copy(), h
 

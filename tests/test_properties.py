@@ -8,16 +8,16 @@ import string
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 
 from odec.errors import OdecError
 
 import robustness
 
-FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                                       HealthCheck.data_too_large])
-SLOW = settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                                       HealthCheck.data_too_large])
+# example counts per property; derandomization, the database and health checks come from the profile the test
+# command selects (tests/conftest.py: "ci")
+FAST = settings(settings.default, max_examples=60)
+SLOW = settings(settings.default, max_examples=20)
 
 
 @FAST
@@ -64,8 +64,20 @@ def test_campaign_values_load_or_refuse(data):
 
 @FAST
 @given(robustness.hostile_text())
+@example("$$")  # crashed 'odec library site': matplotlib parsed the sample name as mathtext (issue 16)
+@example(r"sand $\frac{1}{$ \\ 50% ^_")
 def test_hostile_names_never_escape_the_output_folder(tmp_path_factory, name):
     robustness.check_hostile_name(name, tmp_path_factory.mktemp("hostile"))
+
+
+def test_the_test_command_runs_properties_derandomized(request):
+    """The README's test command (which CI runs) selects the 'ci' profile: the same examples on every run."""
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    assert "pytest -q --hypothesis-profile=ci" in readme
+    if request.config.getoption("hypothesis_profile", None) == "ci":
+        assert FAST.derandomize and SLOW.derandomize and FAST.database is None
 
 
 def test_the_harness_catches_what_it_should():

@@ -40,11 +40,13 @@ def _summary(campaign, states):
 
 def cmd_status(args):
     from .runner import survey, write_results
+    from .workspace import write_workspace
 
     campaign, runs = _load(args)
     states = survey(campaign, runs)
     if (campaign.output / "runs").exists():
         write_results(campaign, states)
+        write_workspace(campaign, runs)
     for state in states:
         extra = ""
         if state.status == DONE:
@@ -53,6 +55,33 @@ def cmd_status(args):
             extra = state.reason
         print(f"{state.run.label:<40} {state.run.key}  {state.status:<11} {extra}")
     return _summary(campaign, states)
+
+
+def cmd_clean(args):
+    from .runner import remove_run_folders, stale_run_folders
+
+    campaign, runs = _load(args)
+    stale = stale_run_folders(campaign, runs)
+    if not stale:
+        print(f"campaign {campaign.name}: no run folder outside the campaign in {campaign.output / 'runs'}")
+        return 0
+    for folder in stale:
+        label = ""
+        try:
+            import json
+
+            label = json.loads((folder / "run.json").read_text()).get("campaign_label") or ""
+        except (OSError, ValueError):
+            pass
+        print(f"  {folder}" + (f"  (was {label})" if label else ""))
+    if not args.yes:
+        print(f"campaign {campaign.name}: {len(stale)} run folder(s) above belong to no run of the campaign; "
+              f"'odec campaign clean {args.file} --yes' removes them")
+        return 0
+    removed, busy = remove_run_folders(campaign, stale)
+    print(f"campaign {campaign.name}: removed {len(removed)} run folder(s)"
+          + (f"; kept {len(busy)} in use by another process" if busy else ""))
+    return 0 if not busy else 1
 
 
 def cmd_report(args):
@@ -76,13 +105,19 @@ def add_parser(sub):
     actions = p.add_subparsers(dest="campaign_command", metavar="ACTION")
     for name, func, text in (("run", cmd_run, "run every run not yet done (in parallel; resumable)"),
                              ("status", cmd_status, "state of every run; exit 0 only when all are done"),
-                             ("report", cmd_report, "Markdown and HTML report with plots, beside tables 7.1-7.3")):
+                             ("report", cmd_report, "Markdown and HTML report with plots, beside tables 7.1-7.3"),
+                             ("clean", cmd_clean, "list run folders no longer in the campaign; --yes removes them")):
         q = actions.add_parser(name, help=text)
         q.add_argument("file", help="campaign file (TOML), e.g. workflows/quick.toml")
         q.add_argument("--output", help="campaign folder (default: the file's [campaign].output)")
+        if name == "clean":
+            q.add_argument("--yes", action="store_true", help="remove the folders listed")
         if name == "run":
             q.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: the file's, else cores)")
             q.add_argument("--executor", choices=["local", "slurm"], help="override the file's executor")
+        if name == "clean":
+            q.set_defaults(func=func)
+            continue
         q.add_argument("--only", nargs="+", metavar="LABEL",
                        help="just these runs, by label (e.g. daytona-3d-200kPa-a1) or key; results.csv and the "
                             "report then cover them alone (use --output to keep them apart)")

@@ -12,6 +12,7 @@ from ..atomic import save_figure_atomic, write_text_atomic
 from ..shear import analysis
 from ..shear.reference import TABLE_7_1, TABLE_7_2, TABLE_7_3
 from .runner import DONE
+from ..figures import plain_text
 
 CONFIDENCE = 0.95
 
@@ -117,6 +118,7 @@ def _markdown_table(header, rows):
     return "\n".join(lines)
 
 
+@plain_text
 def _plots(campaign, states, out):
     import matplotlib
 
@@ -137,6 +139,8 @@ def _plots(campaign, states, out):
         a2.set(xlabel="shear displacement (mm)", ylabel="vertical displacement (µm)", title="dilation")
         a1.legend(fontsize=6, ncol=2)
         paths.append(save_figure_atomic(fig, out / f"curves-{stem}.png"))
+    for (material, dimension), assemblies in sorted(groups.items()):
+        paths.append(_sample_picture(material, dimension, assemblies, out))
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     top = 0.0
     for n, ((material, dimension), assemblies) in enumerate(sorted(groups.items())):
@@ -156,6 +160,19 @@ def _plots(campaign, states, out):
         ax.legend(fontsize=7)
     paths.append(save_figure_atomic(fig, out / "envelopes.png"))
     return paths
+
+
+def _sample_picture(material, dimension, assemblies, out):
+    """The picture of one sample after shearing for a group (first assembly, middle stress), made from the run's
+    dumps if the run folder lacks it, copied into the report folder."""
+    from ..atomic import write_bytes_atomic
+    from ..shear.pictures import has_sample_views, write_sample_views
+
+    tests = assemblies[min(assemblies)]
+    test = tests[len(tests) // 2]
+    if not has_sample_views(test.run_dir):
+        write_sample_views(test.run_dir, title=f"{material}, {dimension}D, {test.sigma_kpa:g} kPa: after shearing")
+    return write_bytes_atomic(out / f"sample-{material}-{dimension}d.png", (test.run_dir / "sample.png").read_bytes())
 
 
 def write_report(campaign, states):

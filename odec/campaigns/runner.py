@@ -22,6 +22,7 @@ from pathlib import Path
 
 from ..atomic import update_json_atomic, write_json_atomic, write_text_atomic
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
+from .workspace import write_workspace
 
 DONE, FAILED, INTERRUPTED, RUNNING, PENDING, BUSY = "done", "failed", "interrupted", "running", "pending", "busy"
 
@@ -201,6 +202,7 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
         base = runs_dir(campaign)
         states = [checked.get(run.key) or check_run(run, base / run.key) for run in runs]
         write_results(campaign, states)
+        write_workspace(campaign, runs)
     return states
 
 
@@ -266,3 +268,32 @@ def execute_by_key(campaign_file, output, key):
     if state.status not in (DONE, BUSY):
         raise LiggghtsRunError(state.reason, runs_dir(campaign) / key)
     return state.status
+
+
+def stale_run_folders(campaign, runs):
+    """Run folders under ``OUT/runs`` that belong to no run of the campaign as it is now (edited out, or from an
+    older version of its settings or scripts), sorted."""
+    base = runs_dir(campaign)
+    if not base.is_dir():
+        return []
+    keys = {run.key for run in runs}
+    return sorted(p for p in base.iterdir() if p.is_dir() and p.name not in keys)
+
+
+def remove_run_folders(campaign, folders):
+    """Remove stale run folders (and their signac workspace links); a folder whose run is in progress elsewhere
+    (its lock is held) is kept. Returns (removed, kept busy)."""
+    removed, busy = [], []
+    for folder in folders:
+        with run_lock(folder) as mine:
+            if not mine:
+                busy.append(folder)
+                continue
+            shutil.rmtree(folder)
+            removed.append(folder)
+    workspace = Path(campaign.output) / "workspace"
+    if workspace.is_dir():
+        for link in workspace.iterdir():
+            if link.is_symlink() and not link.exists():
+                link.unlink()
+    return removed, busy

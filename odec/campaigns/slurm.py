@@ -6,6 +6,7 @@ resume each other. submitit needs SLURM accounting (``sacct``) to learn that a t
 """
 
 import functools
+import json
 import shutil
 import time
 from pathlib import Path
@@ -57,11 +58,35 @@ def run_on_slurm(campaign, todo, *, stream):
         print(f"\ncampaign {campaign.name}: interrupted; {len(jobs)} SLURM task(s) cancelled, finished runs kept",
               file=stream, flush=True)
         raise
+    keys = {job.job_id: run.key for job, run in zip(jobs, todo)}
     for job in jobs:
         try:
             job.result()
         except Exception as error:  # submitit re-raises the task's error, or reports a task SLURM killed
             message = str(error).strip().splitlines()
-            print(f"  {labels[job.job_id]} (SLURM {job.job_id}, {job.state}): {message[-1] if message else error}",
+            state = job.state
+            print(f"  {labels[job.job_id]} (SLURM {job.job_id}, {state}): {message[-1] if message else error}",
                   file=stream, flush=True)
+            mark_ended_task(output / "runs" / keys[job.job_id], job.job_id, state)
     return jobs
+
+
+def mark_ended_task(run_dir, job_id, state):
+    """Record in a run's ``run.json`` that its SLURM task ended without finishing it (e.g. ``CANCELLED`` by
+    scancel, ``TIMEOUT``, ``NODE_FAIL``): status ``interrupted``, so the next ``odec campaign run`` runs it again.
+    A run the task did finish, or one whose lock another process holds, is left alone."""
+    from ..atomic import update_json_atomic
+    from .runner import run_lock
+
+    record = Path(run_dir) / "run.json"
+    if not record.exists():
+        return False
+    with run_lock(Path(run_dir)) as mine:
+        if not mine:
+            return False
+        status = json.loads(record.read_text()).get("status")
+        if status in ("complete", "failed"):
+            return False
+        update_json_atomic(record, status="interrupted", failure=f"interrupted: SLURM task {job_id} ended {state}",
+                           slurm_state=state)
+    return True

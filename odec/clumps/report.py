@@ -17,6 +17,7 @@ from ..atomic import save_figure_atomic, write_text_atomic
 from .coverage import _ball_slices
 from .io import format_multisphere
 from .mass import density_scaling_properties, union_mass_properties
+from ..figures import plain_text
 
 
 def _fine_union(shape, centres, radii, factor=2):
@@ -172,6 +173,7 @@ def write_clump_files(report, mask, out_prefix):
     return paths
 
 
+@plain_text
 def _plot(report, mask, path):
     import matplotlib
 

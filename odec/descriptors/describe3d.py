@@ -28,7 +28,10 @@ COLUMNS_3D = {
     "lees_shape_factor": "F = p / q (equation 2.10)",
     "lees_sphericity": "psi (equation 2.11); 0.956 at p = q = 1, as the formula gives",
     "wadell_sphericity": "surface of the equal-volume sphere / surface",
-    "krumbein_sphericity": "volume / volume of the smallest circumscribing sphere",
+    "krumbein_sphericity": "the dissertation's Krumbein sphericity (chapter 2.1.2, L233): volume / volume of the "
+                           "smallest circumscribing sphere",
+    "intercept_sphericity": "Krumbein's (1941) intercept sphericity (I S / L^2)^(1/3) from the principal extents, "
+                            "what most users mean by Krumbein sphericity; 1 for a sphere",
     "convexity": "volume / convex-hull volume, both of the surface mesh",
     "angularity_index_deg": "area-weighted angularity index of the three principal views (equation 2.12)",
     "surface_texture_pct": "area-weighted erosion-dilation texture of the three views (equation 2.14)",
@@ -36,7 +39,10 @@ COLUMNS_3D = {
     "roundness": "area-weighted Wadell roundness of the three views",
     "star_shaped": "every surface voxel sees the centroid through the grain",
     "star_violation_fraction": "fraction of surface voxels whose segment to the centroid leaves the grain",
-    "sh_degree": "degree of the spherical-harmonic expansion about the centroid",
+    "sh_degree": "degree of the spherical-harmonic expansion about the centroid (default: a coefficient file's own "
+                 "degree, else 20)",
+    "sh_source_degree": "degree of the coefficient file the grain came from (empty for voxel and mesh inputs; 0 "
+                        "means the file describes a sphere)",
     "sh_mean_radius_mm": "a_00 / sqrt(4 pi): mean radius of the expansion (mm)",
     "sh_rms_error_rel": "RMS of r(fit) - r(surface) over the mean radius",
     "sh_max_error_rel": "largest |r(fit) - r(surface)| over the mean radius",
@@ -106,12 +112,22 @@ def _view_descriptors(silhouette, h):
     }
 
 
-def describe_grain3d(grain, *, sh_degree=SH_DEGREE):
+def source_degree(grain):
+    """The degree of the coefficient file a grain came from (a VCCTL ``.dat``), or None for other inputs."""
+    coefficients = getattr(grain, "coefficients", None)
+    return max(n for n, _ in coefficients) if coefficients else None
+
+
+def describe_grain3d(grain, *, sh_degree=None):
     """Every 3D descriptor of a :class:`odec.grains.grain3d.Grain3D`; see :data:`COLUMNS_3D`.
 
     Lengths in mm. The spherical-harmonic columns are filled for star-shaped grains only; for others
     ``star_shaped`` is False and the expansion columns are NaN (the expansion would describe another shape).
+    ``sh_degree`` defaults to the degree of the grain's own coefficient file (refit at 20 instead, a degree-30
+    VCCTL grain kept a 31 % maximum surface error on a flat grain, 7 % at 30), else to 20.
     """
+    if sh_degree is None:
+        sh_degree = source_degree(grain) or SH_DEGREE
     try:
         return _describe3d(grain, sh_degree)
     except InputError as error:
@@ -160,11 +176,13 @@ def _describe3d(grain, sh_degree):
         "lees_sphericity": shape3d.lees_sphericity(p, q),
         "wadell_sphericity": shape3d.wadell_sphericity(volume, area),
         "krumbein_sphericity": shape3d.krumbein_sphericity(volume, vertices[hull.vertices]),
+        "intercept_sphericity": shape3d.intercept_sphericity(length, width, thickness),
         "convexity": float(min(mesh_volume / hull.volume, 1.0)),
         "angularity_index_deg": weighted("rao_angularity_deg"),
         "surface_texture_pct": weighted("surface_texture_pct"),
         "angularity_factor_pct": weighted("angularity_factor_pct"),
         "roundness": weighted("roundness"),
+        "sh_source_degree": source_degree(grain),
         "star_shaped": bool(star),
         "star_violation_fraction": violations,
     }

@@ -12,8 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import write_text_atomic
+from ..atomic import replacing_file, write_text_atomic
 from ..errors import InputError
+from ..validation import positive_number
 
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp", ".gif")
 
@@ -26,11 +27,30 @@ class DescribedSample:
     paths: dict  # kind -> Path written
 
 
+def check_voxel_size(path, voxel_size_mm):
+    """The pixel/voxel size (mm) given for ``path``: None when not given, else a finite number > 0, whatever the
+    input kind (a coefficient file or mesh that does not use it still refuses 0, -1 or NaN)."""
+    if voxel_size_mm is None:
+        return None
+    try:
+        return positive_number("voxel size (mm)", voxel_size_mm)
+    except InputError as error:
+        raise InputError(f"{str(path)!r}: {error} (--voxel-size / --pixel-size)") from None
+
+
+def check_slice_folder(path):
+    """A folder given as a CT stack must hold slices; said before anything else is asked of it."""
+    path = Path(path)
+    if path.is_dir() and not any(p.suffix.lower() in (".tif", ".tiff", ".png") for p in path.iterdir()):
+        raise InputError(f"folder {str(path)!r} holds no .tif/.tiff/.png slices, so it is no CT stack")
+
+
 def load_2d_grains(path, pixel_size_mm, **segment_options):
     """(SegmentedImage, grey image or None) for an image file or a 2D ``.npy`` mask of one or many grains."""
     from ..grains.grain2d import grains_from_mask, read_grey_image, segment_grains
 
     path = Path(path)
+    pixel_size_mm = check_voxel_size(path, pixel_size_mm)
     suffix = path.suffix.lower()
     if suffix == ".npy":
         try:
@@ -97,9 +117,8 @@ def describe_files(paths, pixel_size_mm, out_dir, *, spectrum=False, progress=No
         pass
     else:
         target = out / "descriptors.parquet"
-        partial = target.with_name(f".{target.name}.tmp")
-        table.to_parquet(partial, index=False)
-        partial.replace(target)
+        with replacing_file(target, suffix=".tmp.parquet") as partial:
+            table.to_parquet(partial, index=False)
         written["parquet"] = target
     harmonics = pd.DataFrame(spectra, columns=[f"h{n}" for n in range(1, spectra.shape[1] + 1)])
     harmonics.insert(0, "label", table["label"].to_numpy())
@@ -156,6 +175,8 @@ def load_3d_grains(path, voxel_size_mm=None, *, voxels_across=100, size_mm=None,
 
     path = Path(path)
     suffix = path.suffix.lower()
+    voxel_size_mm = check_voxel_size(path, voxel_size_mm)
+    check_slice_folder(path)
     if suffix in MESH_SUFFIXES:
         return [grain_from_mesh(path, voxel_size_mm=voxel_size_mm, voxels_across=voxels_across, repair=repair,
                                 units_mm=units_mm)], []
@@ -173,7 +194,7 @@ def load_3d_grains(path, voxel_size_mm=None, *, voxels_across=100, size_mm=None,
     return segmented.grains, segmented.skipped
 
 
-def describe_files_3d(paths, voxel_size_mm, out_dir, *, sh_degree=20, progress=None, load_options=None):
+def describe_files_3d(paths, voxel_size_mm, out_dir, *, sh_degree=None, progress=None, load_options=None):
     """Describe every 3D grain of ``paths`` into ``out_dir``: ``descriptors.csv`` (COLUMNS_3D), ``views.csv``
     (the 2D descriptors of each grain's three principal views), ``sh_spectra.csv`` (degree energies) and
     ``skipped.csv``. Everything is loaded before anything is written."""

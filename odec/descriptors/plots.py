@@ -10,8 +10,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..atomic import save_figure_atomic  # noqa: E402
+from ..figures import plain_log_ticks, plain_text
 
 
+@plain_text
 def plot_labelled_grains(image, segmented, path):
     """The source image with each kept grain outlined and numbered, skipped regions hatched in grey."""
     fig, ax = plt.subplots(figsize=(7, 7 * image.shape[0] / max(image.shape[1], 1)))
@@ -31,6 +33,7 @@ def plot_labelled_grains(image, segmented, path):
     return save_figure_atomic(fig, Path(path))
 
 
+@plain_text
 def plot_mean_spectrum(spectra, path, *, harmonics=24, label=""):
     """Mean normalised amplitude of harmonics 1 .. ``harmonics`` (bars, with the standard deviation) and, on
     log-log axes, all 128 with the texture line's range marked."""
@@ -42,6 +45,8 @@ def plot_mean_spectrum(spectra, path, *, harmonics=24, label=""):
     left.set(xlabel="harmonic number", ylabel="amplitude / R0",
              title=f"mean amplitude spectrum{' of ' + label if label else ''} ({len(spectra)} grains)")
     right.loglog(n, mean, ".-", ms=3)
+    plain_log_ticks(right.xaxis)
+    plain_log_ticks(right.yaxis)
     right.axvspan(9, 64, color="0.9", zorder=0, label="texture line range (9-64)")
     right.set(xlabel="harmonic number", ylabel="mean amplitude / R0", title="log amplitude vs log harmonic")
     right.legend(fontsize=8)
@@ -49,6 +54,7 @@ def plot_mean_spectrum(spectra, path, *, harmonics=24, label=""):
     return save_figure_atomic(fig, Path(path))
 
 
+@plain_text
 def plot_sample_size(study, path):
     """Error, change of error per grain and error as percent of the mean against sample size (figures 5.2-5.4)."""
     curve = study.curve
@@ -89,6 +95,7 @@ def _draw_mesh(ax, vertices, faces, colour, title):
     ax.set(xlabel="axis 0 (mm)", ylabel="axis 1 (mm)", zlabel="axis 2 (mm)")
 
 
+@plain_text
 def render_grain(description, grain, path, *, reconstruction=True):
     """PNG of a described 3D grain: its surface (marching cubes) and, when it is star-shaped, its spherical-harmonic
     reconstruction, side by side, both in mm."""

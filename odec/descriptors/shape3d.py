@@ -141,6 +141,18 @@ def krumbein_sphericity(volume, hull_points):
     return float(volume / (4 / 3 * np.pi * radius ** 3))
 
 
+def intercept_sphericity(length, width, thickness):
+    """Krumbein's (1941) intercept sphericity (I S / L^2)^(1/3) of the long, intermediate and short extents: 1 for a
+    sphere, (b c / a^2)^(1/3) for an ellipsoid of semi-axes a >= b >= c.
+
+    >>> round(intercept_sphericity(2.0, 1.0, 1.0), 4)
+    0.63
+    """
+    if not length > 0 or width < 0 or thickness < 0:
+        raise InputError(f"principal extents must be positive, got {length!r}, {width!r}, {thickness!r}")
+    return float(np.cbrt(width * thickness / (length * length)))
+
+
 def projection_masks(mask, axes, centre):
     """The grain's silhouettes along each principal axis: three 2D masks at the voxel pitch.
 

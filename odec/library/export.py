@@ -6,12 +6,11 @@ files or one Excel workbook (openpyxl, optional) laid out like the dissertation'
 
 import io
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
-from ..atomic import write_text_atomic
+from ..atomic import replacing_file, write_text_atomic
 from ..clumps.io import format_multisphere
 from ..errors import InputError
 
@@ -82,12 +81,11 @@ def write_tables(tables, out_dir, *, fmt="csv"):
         import pandas as pd
 
         target = out / "library.xlsx"
-        tmp = out / f".library.xlsx.{os.getpid()}.tmp"
-        with pd.ExcelWriter(tmp, engine="openpyxl") as writer:
-            for name, table in tables.items():
-                (table if len(table.columns) else pd.DataFrame({"empty": []})).to_excel(
-                    writer, sheet_name=name[:31], index=False)
-        os.replace(tmp, target)
+        with replacing_file(target, suffix=".tmp.xlsx") as tmp:
+            with pd.ExcelWriter(tmp, engine="openpyxl") as writer:
+                for name, table in tables.items():
+                    (table if len(table.columns) else pd.DataFrame({"empty": []})).to_excel(
+                        writer, sheet_name=name[:31], index=False)
         return [target]
     raise InputError(f"export format must be csv or xlsx, got {fmt!r}")
 

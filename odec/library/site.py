@@ -8,6 +8,7 @@ Every page carries a few lines of script that count its images and how many fail
 import html
 import os
 import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ import numpy as np
 from ..atomic import save_figure_atomic, write_text_atomic
 from .assembly import slug
 from .export import TABLES, library_tables, multisphere_text, write_tables
+from ..figures import plain_log_ticks, plain_text
 
 GALLERY_GRAINS = 24
 
@@ -62,6 +64,7 @@ def page_name(sample_row):
     return f"sample-{sample_row['id']}-{slug(sample_row['name'])}"
 
 
+@plain_text
 def _gradation_plot(sample_row, path):
     import matplotlib
 
@@ -75,6 +78,7 @@ def _gradation_plot(sample_row, path):
     if points:
         sizes, finer = zip(*points)
         ax.semilogx(sizes, finer, "o-", color="C0", label=f"D10, D50, D60 = Cu D10 ({sample_row['source']})")
+        plain_log_ticks(ax.xaxis)
         ax.legend(fontsize=7, loc="lower right")
     else:
         ax.text(0.5, 0.5, "no gradation recorded", ha="center", transform=ax.transAxes)
@@ -85,6 +89,7 @@ def _gradation_plot(sample_row, path):
     save_figure_atomic(fig, path, dpi=90)
 
 
+@plain_text
 def _descriptor_plot(sample_row, table, facts, path):
     import matplotlib
 
@@ -113,6 +118,7 @@ def _descriptor_plot(sample_row, table, facts, path):
     save_figure_atomic(fig, path, dpi=90)
 
 
+@plain_text
 def _grain_picture(mask, path):
     import matplotlib
 
@@ -126,6 +132,7 @@ def _grain_picture(mask, path):
     save_figure_atomic(fig, path, dpi=80)
 
 
+@plain_text
 def _clump_picture(clump, path):
     """Discs as circles; a 3D clump as its spheres seen along x, y and z."""
     import matplotlib
@@ -151,9 +158,21 @@ def _clump_picture(clump, path):
 def write_site(library, out_dir, *, progress=None):
     """Write the static site of every sample into ``out_dir`` (a folder it owns: replaced as a whole)."""
     out = Path(out_dir)
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-    if tmp.exists():
-        shutil.rmtree(tmp)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    try:
+        _write_site(library, tmp, progress)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    tmp.chmod(0o755)  # mkdtemp makes it private
+    if out.exists():
+        shutil.rmtree(out)
+    os.replace(tmp, out)
+    return out
+
+
+def _write_site(library, tmp, progress):
     (tmp / "samples").mkdir(parents=True)
     write_tables(library_tables(library), tmp / "downloads")
     samples = library.samples()
@@ -178,10 +197,6 @@ def write_site(library, out_dir, *, progress=None):
                       TABLES)
             + "</ul>")
     (tmp / "index.html").write_text(_page("odec particle shape library", body))
-    if out.exists():
-        shutil.rmtree(out)
-    os.replace(tmp, out)
-    return out
 
 
 def _sample_page(library, row, folder, name):

@@ -9,8 +9,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..atomic import save_figure_atomic  # noqa: E402
+from ..figures import plain_text
 
 
+@plain_text
 def plot_series(series, out_dir, *, label=None):
     """Write ``shear_stress.png``, ``dilation.png`` and ``envelope.png`` into ``out_dir``; return their paths."""
     out_dir = Path(out_dir)

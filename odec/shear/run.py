@@ -18,6 +18,7 @@ from ..atomic import update_json_atomic, write_json_atomic, write_text_atomic
 from ..liggghts.profile import LiggghtsProfile, interrupt_all_runs, judge_run
 from ..validation import no_control_characters
 from . import analysis
+from .pictures import write_sample_views
 from .setup import GrainShape, make_input_set, run_key
 
 
@@ -124,6 +125,7 @@ def run_shear_test(settings, shape, run_dir, *, profile=None, timeout=None, prog
         _mark(run_dir, status="failed", failure=error.reason)
         raise
     write_text_atomic(run_dir / "history.csv", result.history.to_csv(index=False))
+    write_sample_views(run_dir, title=f"{shape.name}, {settings.sigma_kpa:g} kPa, seed {settings.seed}: after shearing")
     _mark(run_dir, results=result.row())
     return result
 
