@@ -23,7 +23,7 @@ _PROTOCOL_OPTIONS = {"grains": "grains", "friction": "friction", "wall_friction"
                      "youngs_modulus": "youngs_modulus_pa", "contact_model": "contact_model",
                      "stiffness": "stiffness_n_per_m", "wall_stiffness": "wall_stiffness_n_per_m",
                      "timestep_fraction": "timestep_fraction", "inertial_number": "inertial_number",
-                     "gap_mm": "gap_mm"}
+                     "gap_mm": "gap_mm", "normal_load": "normal_load"}
 
 
 def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
@@ -60,6 +60,10 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
                         help="kn = kt between grains and walls for hooke/stiffness (N/m); default --stiffness")
     parser.add_argument("--gap-mm", type=float, help="gap between the box halves (mm); default 0.5 D50, below the "
                                                      "smallest sub-sphere")
+    parser.add_argument("--normal-load", choices=["stress", "force"],
+                        help="stress: the servo holds sigma on the shrinking shear plane W (L - d) (default); force: "
+                             "the constant vertical force sigma L W, stresses over the nominal area (the "
+                             "dissertation protocol)")
     parser.add_argument("--shear-mm", type=float, default=shear_mm,
                         help="shear displacement (mm); default " + ("0.15 x box length, or the protocol's"
                                                                      if shear_mm is None else f"{shear_mm}"))

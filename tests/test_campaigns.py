@@ -76,7 +76,7 @@ def test_shipped_workflows_load_and_plan():
     ("[campaign]\nname = 'x'\n", r"needs at least one \[\[material\]\]"),
     ("[campaign]\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[1]\n", r"\[campaign\]\.name: is required"),
     ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n[box]\ngrain=3\n",
-     r"\[box\]: unknown key 'grain'; allowed: grains, length_mm, shear_mm, width_mm"),
+     r"\[box\]: unknown key 'grain'; allowed: gap_mm, grains, length_mm, shear_mm, width_mm"),
     ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100, -5]\n",
      r"\[grid\]\.normal_stress_kpa: item 2 must be > 0"),
     ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"

@@ -14,10 +14,22 @@ def _load(args):
     return campaign, select_runs(runs, getattr(args, "only", None))
 
 
+def _stop_on_sigterm():
+    """SIGTERM (kill, a batch system's stop) stops a campaign like Ctrl-C: running LIGGGHTS processes are stopped
+    and their runs marked interrupted, finished runs are kept."""
+    import signal
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, stop)
+
+
 def cmd_run(args):
     from .runner import run_campaign
 
     campaign, runs = _load(args)
+    _stop_on_sigterm()
     try:
         states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor)
     except KeyboardInterrupt:

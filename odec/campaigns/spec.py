@@ -14,6 +14,8 @@ settings, validated on load. Every error names the file, the key path and what i
     [contact]    friction, preparation_friction, wall_friction, density, youngs_modulus_pa, poisson_ratio,
                  restitution, model, stiffness_n_per_m, wall_stiffness_n_per_m, stiffness_per_layer_width
     [numerics]   timestep_fraction, inertial_number, history_rows
+    [loading]    normal_load ("stress": sigma held on the shrinking shear plane; "force": the constant vertical
+                 force sigma L W, stresses over the nominal area)
     [execution]  executor ("local" or "slurm"), workers (0: one per core), timeout_s, library (file)
     [execution.slurm] partition, time_min, mem_gb, cpus_per_task
 """
@@ -74,6 +76,7 @@ class Campaign:
     slurm: dict = field(default_factory=dict)
     text: str = ""
     protocol: str = "default"
+    loading: dict = field(default_factory=dict)
 
     def settings_fields(self, dimension):
         """ShearSettings fields of a ``dimension``-D run from the protocol, then the file's [contact] and
@@ -85,6 +88,7 @@ class Campaign:
             fields.pop(key, None)
         fields.update(self.contact)
         fields.update(self.numerics)
+        fields.update(self.loading)
         return fields
 
     @property
@@ -238,7 +242,8 @@ def load_campaign(path, *, output=None):
 def campaign_from_dict(data, source, *, output=None, text=""):
     source = Path(source)
     top = _Reader(source, "top level", data)
-    top.allow(("campaign", "material", "grid", "box", "box_2d", "gradation", "contact", "numerics", "execution"))
+    top.allow(("campaign", "material", "grid", "box", "box_2d", "gradation", "contact", "numerics", "loading",
+               "execution"))
     head = _Reader(source, "campaign", data.get("campaign", {}))
     head.allow(("name", "description", "output", "protocol"))
     name = head.get("name", str, required=True)
@@ -316,6 +321,10 @@ def campaign_from_dict(data, source, *, output=None, text=""):
                 "inertial_number": n.get("inertial_number", float, low=1e-6, high=0.1),
                 "history_rows": n.get("history_rows", int, low=10, high=100_000)}
     numerics = {k: v for k, v in numerics.items() if v is not None}
+    ld = _Reader(source, "loading", data.get("loading", {}))
+    ld.allow(("normal_load",))
+    loading = {k: v for k, v in {"normal_load": ld.get("normal_load", str, choices=("stress", "force"))}.items()
+               if v is not None}
     e = _Reader(source, "execution", data.get("execution", {}))
     e.allow(("executor", "workers", "timeout_s", "library", "slurm"))
     executor = e.get("executor", str, "local", choices=EXECUTORS)
@@ -331,4 +340,5 @@ def campaign_from_dict(data, source, *, output=None, text=""):
         s.fail(f"must be a SLURM partition name (letters, digits, '.', '_', '-'), got {slurm['partition']!r}",
                "partition")
     return Campaign(name, source, description, output, materials, sigmas, assemblies, first_seed, dims, box, box_2d,
-                    gradation, contact, numerics, executor, workers, timeout, library, slurm, text, protocol.name)
+                    gradation, contact, numerics, executor, workers, timeout, library, slurm, text, protocol.name,
+                    loading)

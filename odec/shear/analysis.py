@@ -23,12 +23,13 @@ PLATEAU_TOLERANCE = 0.02
 SIGMA_TOLERANCE = 0.02
 
 
-def shear_history(raw, *, length_m, width_m):
+def shear_history(raw, *, length_m, width_m, area_shrinks=True):
     """Convert a raw ``fix print`` shear history (SI) into the test's history table.
 
     Columns: ``shear_displacement_mm``, ``shear_stress_kpa`` (force on the lower half, flange included, over the
-    current area W (L - d)), ``normal_stress_kpa`` (platen force over the same area), ``dz_mm`` (platen height
-    change since shearing began; positive is dilation).
+    current area W (L - d), or the nominal area L W when ``area_shrinks`` is false: a constant-force test),
+    ``normal_stress_kpa`` (platen force over the same area), ``dz_mm`` (platen height change since shearing began;
+    positive is dilation).
     """
     required = ("disp_m", "zplaten_m", "fz_platen_n", "fx_lower_n")
     missing = [c for c in required if c not in raw]
@@ -37,7 +38,7 @@ def shear_history(raw, *, length_m, width_m):
     if len(raw) < 2:
         raise ParseError("shear history has fewer than two rows")
     d = raw["disp_m"].to_numpy()
-    area = width_m * (length_m - d)
+    area = width_m * (length_m - (d if area_shrinks else 0.0 * d))
     return pd.DataFrame({
         "step": raw["step"].to_numpy() if "step" in raw else np.arange(len(raw)),
         "shear_displacement_mm": (d - d[0]) * 1e3,

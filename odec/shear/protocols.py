@@ -64,13 +64,15 @@ class Protocol:
         return pair[0] if rounded else pair[1]
 
 
-_COMMON = {"friction": 0.5, "density": 2500.0, "restitution": 0.5, "inertial_number": INERTIAL_NUMBER,
-           "wall_friction": 0.0}
+# the dissertation keeps the vertical force constant (L1041, L1097): stresses are forces over the nominal area
+_COMMON = {"normal_load": "force", "friction": 0.5, "density": 2500.0, "restitution": 0.5,
+           "inertial_number": INERTIAL_NUMBER, "wall_friction": 0.0}
 
 PROTOCOLS = {
     "default": Protocol(
         name="default",
-        description="odec's default: Hertz contacts (E = 1e8 Pa), pluviated at friction 0.25, one assembly",
+        description="odec's default: Hertz contacts (E = 1e8 Pa), pluviated at friction 0.25, constant normal "
+                    "stress on the shear plane, one assembly",
         settings={3: {}, 2: {}},
         normal_stress_kpa={3: (150.0, 200.0, 250.0), 2: (50.0, 100.0, 150.0, 200.0)},
     ),
@@ -78,7 +80,7 @@ PROTOCOLS = {
         name="dissertation",
         description="Das, chapter 7: linear contacts (PFC's kn = ks = 1e3 N/m in 3D, 1e7 N/m per m in 2D), "
                     "friction 0.5, 800 grains in 4 x 4 mm (3D) and 416 discs in 12 mm (2D), D50 0.375 mm, "
-                    "constant normal stress, three assemblies",
+                    "constant vertical force, three assemblies",
         settings={
             3: {**_COMMON, "contact_model": "hooke/stiffness",
                 "stiffness_n_per_m": series(DAS_3D_PARTICLE_STIFFNESS, DAS_3D_PARTICLE_STIFFNESS),

@@ -153,7 +153,7 @@ def read_shear_test(run_dir, shape):
             raise ParseError(f"{run_dir / name} holds {len(frames)} frames, not 1")
         dumps[name] = frames[0]
     _check_history(raw, dumps["consolidated.dump"].step, dumps["final.dump"].step, params, run_dir)
-    history = analysis.shear_history(raw, length_m=L, width_m=W)
+    history = analysis.shear_history(raw, length_m=L, width_m=W, area_shrinks=v.get("area_shrink", 1) == 1)
     summary = analysis.strength_summary(history)
     states, frames = [], []
     two_d = params["settings"].get("dimension", 3) == 2

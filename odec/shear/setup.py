@@ -24,6 +24,9 @@ from ..validation import number_in_range, positive_integer, positive_number
 from .gradation import Gradation
 
 CONTACT_MODELS = ("hertz", "hooke/stiffness")
+# "stress": the servo holds sigma on the current shear-plane area W (L - d); "force": it holds the vertical force
+# sigma L W (the dissertation's constant vertical force) and stresses are forces over the nominal area L W
+NORMAL_LOADS = ("stress", "force")
 # Servo: platen speed = vservo * g e / (1 + |g e|) for a relative force error e. g = 2 holds sigma within 1 % on
 # Hertz samples; a linear (hooke/stiffness) sample rang at +-25 % with it, and holds its mean with 0.5.
 SERVO_GAIN = {"hertz": 2.0, "hooke/stiffness": 0.5}
@@ -237,6 +240,7 @@ class ShearSettings:
     history_rows: int = 400
     dimension: int = 3  # 2: the quasi-2D monolayer (box_width_mm is then the layer, set from the largest sphere)
     protocol: str = "default"  # the named protocol these settings come from (odec.shear.protocols)
+    normal_load: str = "stress"  # NORMAL_LOADS: constant stress on the shrinking area, or constant force
 
     def __post_init__(self):
         positive_number("sigma_kpa (normal stress)", self.sigma_kpa)
@@ -263,6 +267,8 @@ class ShearSettings:
         number_in_range("timestep_fraction", self.timestep_fraction, 1e-3, 0.5)
         number_in_range("inertial_number", self.inertial_number, 1e-6, 0.1)
         positive_integer("history_rows", self.history_rows)
+        if self.normal_load not in NORMAL_LOADS:
+            raise InputError(f"normal_load must be one of {NORMAL_LOADS}, got {self.normal_load!r}")
         if self.contact_model not in CONTACT_MODELS:
             raise InputError(f"contact_model must be one of {CONTACT_MODELS}, got {self.contact_model!r}")
         if self.contact_model == "hertz" and not 5e6 <= self.youngs_modulus_pa <= 1e9:
@@ -525,6 +531,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "fill_zlo": zbot + (0.5 * reach if two_d else 0.0), "fill_zhi": zfill_hi,
         "skin": SKIN_FRACTION * d50, "dt": d.timestep_s,
         "sigma": sigma, "d50": d50, "ngrains": settings.grains, "seed_insert": seeds[-1],
+        "area_shrink": 1 if settings.normal_load == "stress" else 0,
         "v_insert": -0.5, "vapproach": APPROACH_SPEED, "g_prep": PREP_GRAVITY,
         "settle_steps": int(1.5 * math.sqrt(2.0 * d.fill_height_m / PREP_GRAVITY) / d.timestep_s) + 100,
         "platen_gap": shape.radii.max() * d_max + 0.05 * d50, "approach_chunk": 200,
