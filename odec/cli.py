@@ -276,8 +276,9 @@ def load_grain_mask(path, *, voxel_size_mm=None, voxels_across=100, size_mm=None
     import numpy as np
 
     path = Path(path)
-    voxel_size_mm = check_voxel_size(path, voxel_size_mm)
     check_slice_folder(path)
+    voxel_size_mm = check_voxel_size(path, voxel_size_mm,
+                                     kind="pixel size" if input_dimension(path) == 2 else "voxel size")
     if path.suffix.lower() == ".npy":  # kept as given, so the clump's coordinates are the array's
         if voxel_size_mm is None:
             raise InputError(f"{str(path)!r}: a .npy mask needs --voxel-size MM")

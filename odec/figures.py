@@ -6,15 +6,22 @@ need mathtext for their own tick labels (log scales) get plain number labels fro
 """
 
 import functools
+import threading
+
+# matplotlib's pyplot and rcParams are process-wide and not thread-safe (campaign runs draw their pictures from
+# worker threads): one plotting function runs at a time, so rc_context's save-and-restore never interleaves
+_PLOTTING = threading.RLock()
 
 
 def plain_text(function):
-    """Decorate a plotting function so that no text it draws is parsed as mathtext (``$`` and ``\\`` stay)."""
+    """Decorate a plotting function so that no text it draws is parsed as mathtext (``$`` and ``\\`` stay).
+
+    Plotting functions run one at a time in a process (matplotlib is not thread-safe)."""
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
         import matplotlib
 
-        with matplotlib.rc_context({"text.parse_math": False}):
+        with _PLOTTING, matplotlib.rc_context({"text.parse_math": False}):
             return function(*args, **kwargs)
     return wrapper
 

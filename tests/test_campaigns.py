@@ -275,3 +275,45 @@ def test_report_lists_angles_spread_and_dissertation_tables(tmp_path):
     html = (out / "report" / "report.html").read_text()
     for png in ("envelopes.png", "curves-spheres-3d.png"):
         assert (out / "report" / png).stat().st_size > 1000 and png in html
+
+
+@pytest.mark.liggghts
+def test_a_campaign_folder_is_a_signac_workspace_and_stale_runs_are_cleaned(tmp_path, capsys):
+    """signac reads the campaign as a project (state points in every run folder); 'campaign clean' lists, then
+    with --yes removes, run folders edited out of the campaign."""
+    import signac
+
+    campaign_file = tiny(tmp_path, sigmas="[100, 200]", assemblies=1)
+    out = tmp_path / "out"
+    assert main(["campaign", "run", str(campaign_file), "--output", str(out)]) == 0
+    project = signac.get_project(str(out))
+    jobs = list(project.find_jobs({"material": "spheres", "sigma_kpa": 200.0}))
+    assert len(jobs) == 1 and len(project) == 2
+    (job,) = jobs
+    assert job.sp["dimension"] == 3 and job.sp["settings"]["grains"] == 64
+    assert (Path(job.path) / "history.csv").exists()  # the job folder is the run folder
+    # edit 200 kPa out of the campaign: its folder is stale
+    campaign_file.write_text(campaign_file.read_text().replace("[100, 200]", "[100]"))
+    stale = out / "runs" / job.sp["key"]
+    assert main(["campaign", "clean", str(campaign_file), "--output", str(out)]) == 0
+    assert str(stale) in capsys.readouterr().out and stale.exists()
+    assert main(["campaign", "clean", str(campaign_file), "--output", str(out), "--yes"]) == 0
+    assert not stale.exists() and len(list((out / "runs").iterdir())) == 1
+    assert len(signac.get_project(str(out))) == 1
+    assert main(["campaign", "status", str(campaign_file), "--output", str(out)]) == 0
+
+
+@pytest.mark.liggghts
+def test_only_runs_just_the_named_runs_and_reproduces_them(tmp_path):
+    """--only LABEL re-runs one run into another folder: the same peak (LIGGGHTS is deterministic here)."""
+    campaign_file = tiny(tmp_path, sigmas="[100, 200]", assemblies=1)
+    full, one = tmp_path / "full", tmp_path / "one"
+    assert main(["campaign", "run", str(campaign_file), "--output", str(full)]) == 0
+    assert main(["campaign", "run", str(campaign_file), "--output", str(one), "--only",
+                 "spheres-3d-200kPa-a1"]) == 0
+    a, b = pd.read_csv(full / "results.csv"), pd.read_csv(one / "results.csv")
+    assert list(b["label"]) == ["spheres-3d-200kPa-a1"]
+    mine = a.set_index("label").loc["spheres-3d-200kPa-a1"]
+    assert b.iloc[0]["key"] == mine["key"] and b.iloc[0]["seed"] == mine["seed"]
+    assert b.iloc[0]["tau_peak_kpa"] == pytest.approx(mine["tau_peak_kpa"], rel=0.01)
+    assert main(["campaign", "run", str(campaign_file), "--only", "nope", "--output", str(one)]) == 1

@@ -25,16 +25,14 @@ def test_a_plain_text_plot_draws_user_text_as_typed(tmp_path, name):
         return ax.title
 
     title = plot(tmp_path / "p.png")
-    assert title.get_text() == name
+    assert title.get_text() == name and title.get_parse_math() is False
     assert (tmp_path / "p.png").stat().st_size > 0
 
 
-def test_without_plain_text_matplotlib_would_fail():
-    """The reason for plain_text: "$$" is an empty mathtext expression, an error when drawn."""
+def test_outside_plain_text_matplotlib_parses_dollars():
+    """The reason for plain_text: matplotlib reads text between two dollars as mathtext, unless told not to."""
     fig, ax = plt.subplots()
-    ax.set_title("$$")
-    with pytest.raises(ValueError):
-        fig.canvas.draw()
+    assert ax.set_title("$x$").get_parse_math() is True
     plt.close(fig)
 
 
@@ -61,3 +59,18 @@ def test_shear_plots_take_any_label(tmp_path):
     envelope = analysis.friction_envelope([100.0], [50.0], [45.0], [1.0])
     paths = plot_series(SeriesResult([test], envelope), tmp_path, label="$$ sand")
     assert all(p.exists() for p in paths)
+
+
+def test_plots_drawn_from_several_threads_leave_matplotlib_as_it_was(tmp_path):
+    """Campaign runs draw their pictures from worker threads: rcParams must come back as they were."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    @plain_text
+    def plot(k):
+        fig, ax = plt.subplots()
+        ax.set_title(f"$run {k}$")
+        save_figure_atomic(fig, tmp_path / f"p{k}.png")
+
+    with ThreadPoolExecutor(4) as pool:
+        list(pool.map(plot, range(16)))
+    assert matplotlib.rcParams["text.parse_math"] is True

@@ -178,8 +178,10 @@ def test_a_c_shaped_grain_is_flagged_not_expanded():
 def test_every_column_is_filled():
     description = described("sphere")
     assert list(description.row) == list(COLUMNS_3D)
-    numbers = [v for k, v in description.row.items() if k != "source"]
+    # sh_source_degree is empty by design for grains that do not come from a coefficient file
+    numbers = [v for k, v in description.row.items() if k not in ("source", "sh_source_degree")]
     assert all(np.isfinite(float(v)) for v in numbers)
+    assert description.row["sh_source_degree"] is None
 
 
 # ---- CT stacks ----------------------------------------------------------------------------------------------------

@@ -28,7 +28,7 @@ def test_a_bad_voxel_size_is_refused_for_every_input_kind(tmp_path, capsys, size
                         ["clump", grain, "--voxel-size", size, "-o", str(tmp_path / "c")]):
             assert main(command) == 1, command
             err = capsys.readouterr().err
-            assert "voxel size (mm) must be" in err and ("grain" in err or "MA106A" in err), (command, err)
+            assert ("voxel size (mm) must be" in err or "pixel size (mm) must be" in err) and ("grain" in err or "MA106A" in err), (command, err)
     assert not (tmp_path / "d").exists() and not list(tmp_path.glob("c*"))
 
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from odec.errors import LiggghtsRunError
-from odec.liggghts.parsers import parse_dump_custom
+from odec.liggghts.parsers import parse_dump_custom, parse_fix_print
 from odec.shear.gradation import Gradation
 from odec.shear.run import load_shape, read_shear_test, run_shear_series, run_shear_test
 from odec.shear.setup import ShearSettings
@@ -115,3 +115,35 @@ def test_linear_contact_model_runs(tmp_path):
     assert result.summary.sigma_mean_kpa == pytest.approx(100.0, rel=0.1)
     # the servo tuned for Hertz leaves this soft linear sample ringing: reported, not hidden
     assert isinstance(result.row()["consolidation_steady"], bool)
+
+
+def test_a_run_folder_holds_vtk_states_and_a_picture(sphere_series):
+    """ParaView-ready states (meshio VTU: radius, grain id, displacement, velocity) and a PNG after shearing."""
+    import meshio
+
+    series, _ = sphere_series
+    run_dir = series.tests[0].run_dir
+    consolidated, final = meshio.read(run_dir / "consolidated.vtu"), meshio.read(run_dir / "final.vtu")
+    assert len(final.points) == len(consolidated.points) == 64
+    for name in ("radius", "grain_id", "displacement", "velocity"):
+        assert name in final.point_data, name
+    assert np.allclose(consolidated.point_data["displacement"], 0.0)
+    # the upper half moved with the box, the lower half stayed: displacements span (about) the shear distance
+    dx = final.point_data["displacement"][:, 0]
+    shear_m = series.tests[0].history["shear_displacement_mm"].iloc[-1] * 1e-3
+    assert dx.max() > 0.5 * shear_m and abs(dx.min()) < 0.5 * shear_m
+    assert "final.vtu" in (run_dir / "states.pvd").read_text()
+    assert (run_dir / "sample.png").stat().st_size > 5000
+
+
+def test_constant_force_loading_holds_the_vertical_force(tmp_path):
+    """normal_load = force (the dissertation's): the platen force stays sigma L W while the shear plane shrinks."""
+    shape, _ = load_shape("spheres")
+    settings = ShearSettings(sigma_kpa=100.0, normal_load="force", seed=3, **{**TINY, "shear_displacement_mm": 0.3})
+    result = run_shear_test(settings, shape, tmp_path / "force")
+    assert "(${L}-${area_shrink}*f_upper[7])" in (result.run_dir / "in.shear").read_text()
+    assert "variable        area_shrink equal 0" in (result.run_dir / "params.in").read_text()
+    raw = parse_fix_print(result.run_dir / "shear.txt")
+    target = 100e3 * TINY["box_length_mm"] * TINY["box_width_mm"] * 1e-6
+    assert np.allclose(raw["ftarget_n"], target)
+    assert raw["fz_platen_n"].mean() == pytest.approx(target, rel=0.03)

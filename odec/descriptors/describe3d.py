@@ -37,12 +37,12 @@ COLUMNS_3D = {
     "surface_texture_pct": "area-weighted erosion-dilation texture of the three views (equation 2.14)",
     "angularity_factor_pct": "area-weighted Sukumaran & Ashmawy AF of the three views",
     "roundness": "area-weighted Wadell roundness of the three views",
+    "sh_source_degree": "degree of the coefficient file the grain came from (empty for voxel and mesh inputs; 0 "
+                        "means the file describes a sphere)",
     "star_shaped": "every surface voxel sees the centroid through the grain",
     "star_violation_fraction": "fraction of surface voxels whose segment to the centroid leaves the grain",
     "sh_degree": "degree of the spherical-harmonic expansion about the centroid (default: a coefficient file's own "
                  "degree, else 20)",
-    "sh_source_degree": "degree of the coefficient file the grain came from (empty for voxel and mesh inputs; 0 "
-                        "means the file describes a sphere)",
     "sh_mean_radius_mm": "a_00 / sqrt(4 pi): mean radius of the expansion (mm)",
     "sh_rms_error_rel": "RMS of r(fit) - r(surface) over the mean radius",
     "sh_max_error_rel": "largest |r(fit) - r(surface)| over the mean radius",

@@ -27,13 +27,13 @@ class DescribedSample:
     paths: dict  # kind -> Path written
 
 
-def check_voxel_size(path, voxel_size_mm):
+def check_voxel_size(path, voxel_size_mm, *, kind="voxel size"):
     """The pixel/voxel size (mm) given for ``path``: None when not given, else a finite number > 0, whatever the
     input kind (a coefficient file or mesh that does not use it still refuses 0, -1 or NaN)."""
     if voxel_size_mm is None:
         return None
     try:
-        return positive_number("voxel size (mm)", voxel_size_mm)
+        return positive_number(f"{kind} (mm)", voxel_size_mm)
     except InputError as error:
         raise InputError(f"{str(path)!r}: {error} (--voxel-size / --pixel-size)") from None
 
@@ -50,7 +50,7 @@ def load_2d_grains(path, pixel_size_mm, **segment_options):
     from ..grains.grain2d import grains_from_mask, read_grey_image, segment_grains
 
     path = Path(path)
-    pixel_size_mm = check_voxel_size(path, pixel_size_mm)
+    pixel_size_mm = check_voxel_size(path, pixel_size_mm, kind="pixel size")
     suffix = path.suffix.lower()
     if suffix == ".npy":
         try:

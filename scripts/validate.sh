@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Runs a validation campaign and commits-ready copies its results into docs/validation/NAME/:
+#   bash scripts/validate.sh workflows/table7_2.toml table7_2 [--workers N]
+# The campaign resumes where it stopped if its folder (odec-campaigns/...) survives.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+campaign="$1"; name="$2"; shift 2
+.venv/bin/odec campaign run "$campaign" "$@" || true   # the report below lists runs that did not finish
+.venv/bin/odec campaign report "$campaign"
+out="$(.venv/bin/python -c 'import sys; from odec.campaigns.spec import load_campaign; print(load_campaign(sys.argv[1]).output)' "$campaign")"
+mkdir -p "docs/validation/$name"
+cp "$out/results.csv" "docs/validation/$name/results.csv"
+cp "$out"/report/* "docs/validation/$name/"
+echo "copied $out/results.csv and $out/report/ into docs/validation/$name/"
