@@ -251,10 +251,16 @@ def cmd_clumps(args):
     from .clumps.io import write_multisphere
 
     if args.export:
+        from .clumps.report import plot_spheres
+
         clump = builtin_clump(args.export)
         target = args.output or f"{clump.key}.multisphere"
         write_multisphere(target, clump.centres, clump.radii, comment=f"{clump.material}, {clump.source}")
-        print(f"wrote {target}")
+        picture = plot_spheres(clump.centres - clump.centres.mean(axis=0), clump.radii,
+                               Path(target).with_suffix(".png"),
+                               views=((0, 1),) if clump.dimension == 2 else ((1, 2), (0, 2), (0, 1)),
+                               title=f"{clump.key}: {len(clump.radii)} {'discs' if clump.dimension == 2 else 'spheres'}")
+        print(f"wrote {target} and {picture}")
         return 0
     for key, clump in BUILTIN_CLUMPS.items():
         word = "discs" if clump.dimension == 2 else "spheres"

@@ -20,6 +20,7 @@ def test_clumps_lists_and_exports(tmp_path, capsys):
     target = tmp_path / "d.multisphere"
     assert main(["clumps", "--export", "daytona-beach-3d-1", "-o", str(target)]) == 0
     assert len([l for l in target.read_text().splitlines() if not l.startswith("#")]) == 39
+    assert target.with_suffix(".png").stat().st_size > 2000  # a clump file comes with its picture
 
 
 @pytest.mark.parametrize("args, message", [

@@ -210,3 +210,28 @@ def _plot(report, mask, path):
     fig.suptitle(f"{report['n_spheres']} {'discs' if mask.ndim == 2 else 'spheres'}, coverage "
                  f"{100 * report['coverage']:.1f} %")
     save_figure_atomic(fig, path, dpi=100)
+
+
+@plain_text
+def plot_spheres(centres, radii, path, *, views=((1, 2), (0, 2), (0, 1)), title="", dpi=80):
+    """A clump's spheres (discs) as filled circles seen along each axis pair of ``views`` (a 2D clump: one view of
+    its plane); PNG at ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle
+
+    centres, radii = np.asarray(centres, dtype=float), np.asarray(radii, dtype=float)
+    fig, axes = plt.subplots(1, len(views), figsize=(2.2 * len(views), 2.2 + (0.3 if title else 0)), squeeze=False)
+    reach = float(np.max(np.abs(centres).max(axis=1) + radii))
+    for ax, (a, b) in zip(axes[0], views):
+        for c, r in zip(centres, radii):
+            ax.add_patch(Circle((c[a], c[b]), r, fill=True, alpha=0.35, edgecolor="C0"))
+        ax.set_xlim(-reach, reach)
+        ax.set_ylim(-reach, reach)
+        ax.set_aspect("equal")
+        ax.set_axis_off()
+    if title:
+        fig.suptitle(title, fontsize=8)
+    return save_figure_atomic(fig, path, dpi=dpi)

@@ -116,14 +116,19 @@ def cmd_export(args):
 
 def cmd_export_clump(args):
     from ..atomic import write_text_atomic
+    from ..clumps.report import plot_spheres
     from .export import clump_by_index, multisphere_text
 
     with open_library(args.db, write=False) as library:
         row, clump = clump_by_index(library, args.sample, args.dimension, args.index)
         target = write_text_atomic(Path(args.output), multisphere_text(row, clump))
     word = "discs" if args.dimension == 2 else "spheres"
-    print(f"wrote {target}: {row['name']}, {args.dimension}D clump {args.index}, {clump['n_spheres']} {word} "
-          f"({clump['source']})")
+    spheres = clump["spheres"]
+    picture = plot_spheres(spheres[:, :3], spheres[:, 3], target.with_suffix(".png"),
+                           views=((0, 2),) if args.dimension == 2 else ((1, 2), (0, 2), (0, 1)),
+                           title=f"{row['name']}, {args.dimension}D clump {args.index}: {clump['n_spheres']} {word}")
+    print(f"wrote {target} and {picture}: {row['name']}, {args.dimension}D clump {args.index}, {clump['n_spheres']} "
+          f"{word} ({clump['source']})")
     return 0
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import save_figure_atomic, write_text_atomic
+from ..clumps.report import plot_spheres
 from .assembly import slug
 from .export import TABLES, library_tables, multisphere_text, write_tables
 from ..figures import plain_log_ticks, plain_text
@@ -134,25 +135,10 @@ def _grain_picture(mask, path):
 
 @plain_text
 def _clump_picture(clump, path):
-    """Discs as circles; a 3D clump as its spheres seen along x, y and z."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle
-
+    """Discs as circles in their plane; a 3D clump as its spheres seen along x, y and z."""
     spheres = clump["spheres"]
-    views = [(0, 2)] if clump["dimension"] == 2 else [(1, 2), (0, 2), (0, 1)]
-    fig, axes = plt.subplots(1, len(views), figsize=(2.2 * len(views), 2.2), squeeze=False)
-    reach = float(np.max(np.abs(spheres[:, :3]).max(axis=1) + spheres[:, 3]))
-    for ax, (a, b) in zip(axes[0], views):
-        for row in spheres:
-            ax.add_patch(Circle((row[a], row[b]), row[3], fill=True, alpha=0.35, edgecolor="C0"))
-        ax.set_xlim(-reach, reach)
-        ax.set_ylim(-reach, reach)
-        ax.set_aspect("equal")
-        ax.set_axis_off()
-    save_figure_atomic(fig, path, dpi=80)
+    plot_spheres(spheres[:, :3], spheres[:, 3], path, views=((0, 2),) if clump["dimension"] == 2 else
+                 ((1, 2), (0, 2), (0, 1)))
 
 
 def write_site(library, out_dir, *, progress=None):
