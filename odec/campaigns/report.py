@@ -190,7 +190,8 @@ def write_report(campaign, states):
     sections = []  # (title, markdown body, html body)
     summary = [(r["material"], f"{r['dimension']}D", f"{r['tests']}/{r['tests_planned']}"
                 + (f" ({r['tests_rejected']} rejected)" if r["tests_rejected"] else ""), r["assemblies"],
-                _angle(r, "phi_peak"), "yes" if r["peak_reached"] else f"no ({r['peaks_not_reached']} still rising)",
+                _angle(r, "phi_peak"), ("-" if not r["tests"] else "yes" if r["peak_reached"]
+                                         else f"no ({r['peaks_not_reached']} still rising)"),
                 _angle(r, "phi_residual"), _fmt(r["phi_peak_pooled_deg"]),
                 _fmt(r["r2_peak_pooled"], 3), _fmt(r["void_ratio_consolidated_mean"], 3),
                 f"{_fmt(r['dz_min_mean_mm'] * 1e3, 0)} / {_fmt(r['dz_final_mean_mm'] * 1e3, 0)}",
@@ -220,11 +221,11 @@ def write_report(campaign, states):
     intro = (f"Campaign **{campaign.name}** ({campaign.description or 'no description'}): {done} of {len(states)} "
              f"runs done. Normal stresses {', '.join(f'{s:g}' for s in campaign.normal_stress_kpa)} kPa, "
              f"{campaign.assemblies} assemblies (seeds {campaign.first_seed}-"
-             f"{campaign.first_seed + campaign.assemblies - 1}), protocol '{campaign.protocol}'. φ is the envelope through the origin of each "
-             f"assembly's peak stresses; the spread is over assemblies. 2D stresses are force per unit length over "
-             f"the layer's width. A test enters an envelope only when its consolidation met its criteria and its "
-             f"normal stress held within 2 % of the target; '≥' marks an angle whose tests did not all reach a peak. "
-             f"Samples: "
+             f"{campaign.first_seed + campaign.assemblies - 1}), protocol '{campaign.protocol}'. φ is the envelope "
+             f"through the origin of each assembly's peak stresses; the spread is over assemblies."
+             + (" 2D stresses are force per unit length over the layer's width." if 2 in campaign.dimensions else "")
+             + " A test enters an envelope only when its consolidation met its criteria and its normal stress held "
+             "within 2 % of the target; '≥' marks an angle whose tests did not all reach a peak. Samples: "
              + "; ".join(f"{d}D {box['grains']} grains in a {box['length_mm']:g}"
                          + (f" x {box['width_mm']:g}" if d == 3 else "") + " mm box"
                          for d, box in ((3, campaign.box), (2, campaign.box_2d)) if d in campaign.dimensions)

@@ -18,14 +18,16 @@ from ..errors import InputError
 DAS_3D_PARTICLE_STIFFNESS = 1.0e3  # N/m, particles and walls (L1089)
 DAS_2D_PARTICLE_STIFFNESS = 1.0e7  # N/m per m of thickness, particles and walls (L1033)
 # Walls: soft grains must never pass through the box's mesh walls (at Hertz E = 1e7 every clump run lost grains
-# through them), so walls are stiffer than grain contacts by this factor: a grain pressed by a 0.03 N contact
-# force (250 kPa on a median grain) enters a wall by about 6 um, a fifth of the smallest sub-sphere radius of the
-# Daytona clump. The wall contacts set the time step, so the factor is no larger than that needs; the angle's
-# sensitivity to it is on the protocol's validation page.
-WALL_STIFFNESS_FACTOR = 10.0
-# Shear speed: the dissertation's "5e-3 m/step" has no physical time. An inertial number of 2e-3 is quasi-static
-# (mu(I) = mu_s + b I with b of order 1 adds about 0.1 degree); the validation page shows it against 1e-3 and 4e-3.
-INERTIAL_NUMBER = 2e-3
+# through them), so walls are stiffer than grain contacts by this factor. A sub-sphere's centre crosses a wall when
+# a contact force reaches k_wall r: at 10 x, 0.075 N for the Daytona clump's smallest sub-sphere (15 um), only 2.5
+# times the mean contact force at 200 kPa, and force chains pushed grains out (2 of 3 Daytona runs at 200 kPa lost
+# atoms); at 40 x it takes 10 times the mean. The wall contacts set the time step; the angle's sensitivity to the
+# factor is on the protocol's validation page.
+WALL_STIFFNESS_FACTOR = 40.0
+# Shear speed: the dissertation's "5e-3 m/step" has no physical time. An inertial number of 4e-3 is quasi-static
+# (mu(I) = mu_s + b I with b of order 1 adds well under a degree); the validation page shows it against 2e-3 and
+# 8e-3.
+INERTIAL_NUMBER = 4e-3
 # The gap between the box halves is not stated; every material gets the same one, just below the smallest
 # sub-sphere of the Daytona clumps (table 7.8: 0.049 mm across in the smallest size class of D50 0.375 mm, Cu 1.5).
 GAP_MM = 0.04
