@@ -56,7 +56,9 @@ def test_a_task_killed_by_scancel_is_reported_and_run_again(tmp_path, slurm):
     import time
 
     campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1)
-    campaign_file.write_text(campaign_file.read_text().replace("shear_mm = 0.06", "shear_mm = 1.5"))
+    # a slow shear (about half a minute of LIGGGHTS), so the task is still running when it is cancelled
+    campaign_file.write_text(campaign_file.read_text().replace("shear_mm = 0.06", "shear_mm = 0.3")
+                             .replace("history_rows = 60", "history_rows = 60\ninertial_number = 1e-5"))
     out = tmp_path / "cancelled"
     log = open(tmp_path / "campaign.log", "w")
     proc = subprocess.Popen(ODEC + ["campaign", "run", str(campaign_file), "--output", str(out), "--executor",

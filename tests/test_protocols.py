@@ -98,10 +98,11 @@ def test_a_gap_wider_than_the_smallest_subsphere_is_refused():
 
 def test_contact_stiffness_is_set_per_pair_of_atom_types():
     s = ShearSettings(grains=200, box_length_mm=2.8, box_width_mm=2.8, contact_model="hooke/stiffness",
-                      stiffness_n_per_m=500.0, wall_stiffness_n_per_m=5000.0)
+                      stiffness_n_per_m=500.0, wall_stiffness_n_per_m=20000.0, platen_stiffness_n_per_m=5000.0)
     text = make_input_set(s, GrainShape.sphere()).files["contact.in"]
-    kn = next(line for line in text.splitlines() if " kn peratomtypepair" in line).split()[-9:]
-    assert [float(v) for v in kn] == [500.0] + [5000.0] * 8  # grain-grain, then every pair with a wall
+    kn = [float(v) for v in next(line for line in text.splitlines() if " kn peratomtypepair" in line).split()[-9:]]
+    # atom types 1 grains, 2 box walls, 3 platen: grain-grain 500, grain-wall 2e4, grain-platen 5e3
+    assert (kn[0], kn[1], kn[2], kn[3], kn[6]) == (500.0, 20000.0, 5000.0, 20000.0, 5000.0)
 
 
 def test_quasi_2d_stiffness_per_layer_width():
@@ -110,7 +111,7 @@ def test_quasi_2d_stiffness_per_layer_width():
     disc = GrainShape.disc()
     width = layer_width_m(s, disc)
     assert width == pytest.approx(1.1 * max(s.gradation.sizes_mm) * 1e-3)
-    assert contact_stiffness(s, disc) == pytest.approx((5e6 * width, 5e7 * width))
+    assert contact_stiffness(s, disc) == pytest.approx((5e6 * width, 5e7 * width, 5e7 * width))
     with pytest.raises(InputError, match="quasi-2D"):
         ShearSettings(contact_model="hooke/stiffness", stiffness_per_layer_width=True)
 

@@ -12,7 +12,8 @@ settings, validated on load. Every error names the file, the key path and what i
     [box_2d]     quasi-2D box: grains, length_mm, shear_mm, gap_mm (default: the protocol's, else [box]'s)
     [gradation]  d50_mm and cu (and classes), or sizes_mm and fractions
     [contact]    friction, preparation_friction, wall_friction, density, youngs_modulus_pa, poisson_ratio,
-                 restitution, model, stiffness_n_per_m, wall_stiffness_n_per_m, stiffness_per_layer_width
+                 restitution, model, stiffness_n_per_m, wall_stiffness_n_per_m, platen_stiffness_n_per_m,
+                 stiffness_per_layer_width
     [numerics]   timestep_fraction, inertial_number, history_rows
     [loading]    normal_load ("stress": sigma held on the shrinking shear plane; "force": the constant vertical
                  force sigma L W, stresses over the nominal area)
@@ -302,7 +303,8 @@ def campaign_from_dict(data, source, *, output=None, text=""):
                                                                                         high=50)})
     c = _Reader(source, "contact", data.get("contact", {}))
     c.allow(("friction", "preparation_friction", "wall_friction", "density", "youngs_modulus_pa", "poisson_ratio",
-             "restitution", "model", "stiffness_n_per_m", "wall_stiffness_n_per_m", "stiffness_per_layer_width"))
+             "restitution", "model", "stiffness_n_per_m", "wall_stiffness_n_per_m", "platen_stiffness_n_per_m",
+             "stiffness_per_layer_width"))
     contact = {"friction": c.get("friction", float, low=0.0, high=10.0),
                "preparation_friction": c.get("preparation_friction", float, low=0.0, high=10.0),
                "wall_friction": c.get("wall_friction", float, low=0.0, high=10.0),
@@ -313,6 +315,7 @@ def campaign_from_dict(data, source, *, output=None, text=""):
                "contact_model": c.get("model", str, choices=("hertz", "hooke/stiffness")),
                "stiffness_n_per_m": c.get("stiffness_n_per_m", float, low=1e-9),
                "wall_stiffness_n_per_m": c.get("wall_stiffness_n_per_m", float, low=1e-9),
+               "platen_stiffness_n_per_m": c.get("platen_stiffness_n_per_m", float, low=1e-9),
                "stiffness_per_layer_width": c.get("stiffness_per_layer_width", bool)}
     contact = {k: v for k, v in contact.items() if v is not None}
     n = _Reader(source, "numerics", data.get("numerics", {}))

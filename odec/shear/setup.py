@@ -228,7 +228,8 @@ class ShearSettings:
     restitution: float = 0.5
     contact_model: str = "hertz"
     stiffness_n_per_m: float = 1.0e4  # hooke/stiffness only: kn = kt between grains (N/m)
-    wall_stiffness_n_per_m: float | None = None  # hooke/stiffness only: kn = kt grain-wall and grain-platen
+    wall_stiffness_n_per_m: float | None = None  # hooke/stiffness only: kn = kt grain-box walls and flanges
+    platen_stiffness_n_per_m: float | None = None  # hooke/stiffness only: kn = kt grain-platen (default: walls')
     # quasi-2D, hooke/stiffness: the stiffnesses are per metre of layer width (PFC2D's discs are 1 m thick), so
     # the spheres' kn is the given value times the layer width (m)
     stiffness_per_layer_width: bool = False
@@ -249,7 +250,7 @@ class ShearSettings:
             raise InputError(f"seed must be a non-negative whole number, got {self.seed!r}")
         for name in ("box_length_mm", "box_width_mm", "density", "youngs_modulus_pa", "stiffness_n_per_m"):
             positive_number(name, getattr(self, name))
-        for name in ("wall_stiffness_n_per_m", "gap_mm"):
+        for name in ("wall_stiffness_n_per_m", "platen_stiffness_n_per_m", "gap_mm"):
             if getattr(self, name) is not None:
                 positive_number(name, getattr(self, name))
         if not isinstance(self.stiffness_per_layer_width, bool):
@@ -391,16 +392,17 @@ def layer_width_m(settings, shape):
 
 
 def contact_stiffness(settings, shape):
-    """(grain-grain, grain-wall) normal stiffness kn = kt in N/m of a ``hooke/stiffness`` test.
+    """(grain-grain, grain-wall, grain-platen) normal stiffness kn = kt in N/m of a ``hooke/stiffness`` test.
 
     In the quasi-2D test with ``stiffness_per_layer_width`` the settings are per metre of layer width (PFC2D's
     unit-thickness discs) and are multiplied by the layer width."""
     grain = settings.stiffness_n_per_m
     wall = settings.wall_stiffness_n_per_m if settings.wall_stiffness_n_per_m is not None else grain
+    platen = settings.platen_stiffness_n_per_m if settings.platen_stiffness_n_per_m is not None else wall
     if settings.stiffness_per_layer_width:
         width = layer_width_m(settings, shape)
-        grain, wall = grain * width, wall * width
-    return float(grain), float(wall)
+        grain, wall, platen = grain * width, wall * width, platen * width
+    return float(grain), float(wall), float(platen)
 
 
 def _unit_vectors(n=96):
@@ -442,7 +444,8 @@ def linear_critical_timestep(settings, shape):
     is returned; ``timestep_fraction`` of it leaves room for a grain's several contacts at once.
     """
     size = min(settings.gradation.sizes_mm) * 1e-3
-    k_grain, k_wall = contact_stiffness(settings, shape)
+    k_grain, k_wall, k_platen = contact_stiffness(settings, shape)
+    k_wall = max(k_wall, k_platen)
     limits = []
     for member in shape.members:
         m_eff = smallest_contact_mass(member, density=settings.density, size=size)
@@ -649,9 +652,9 @@ def _contact_text(s, shape):
     else:
         lines.append("variable        wall_model string hooke/stiffness")
         lines.append("pair_style      gran model hooke/stiffness tangential history")
-        k_grain, k_wall = contact_stiffness(s, shape)
-        # kn = kt per pair of atom types: grain-grain, grain-wall and grain-platen (wall-wall never touch)
-        matrix = [[k_grain, k_wall, k_wall], [k_wall, k_wall, k_wall], [k_wall, k_wall, k_wall]]
+        k_grain, k_wall, k_platen = contact_stiffness(s, shape)
+        # kn = kt per pair of atom types: grain-grain, grain-wall and grain-platen (walls never touch each other)
+        matrix = [[k_grain, k_wall, k_platen], [k_wall, k_wall, k_wall], [k_platen, k_wall, k_platen]]
         values = " ".join(_liggghts_number(float(v)) for row in matrix for v in row)
         lines.append(f"fix             m_kn all property/global kn peratomtypepair {n_types} {values}")
         lines.append(f"fix             m_kt all property/global kt peratomtypepair {n_types} {values}")
