@@ -38,7 +38,7 @@ def main():
              "| --- | --- | --- | --- | --- | --- | --- |"]
     for name, text, mean, ci, tests, reached, per in rows:
         if mean is None:
-            lines.append(f"| {name} | {text} | not run | | | | |")
+            lines.append(f"| {name} | {text.split(': ', 1)[-1]} | not run | | | | |")
             continue
         delta = "" if base is None or base[2] is None or name == "base" else f"{mean - base[2]:+.1f}"
         ci_text = f" ± {ci:.1f}" if isinstance(ci, float) and math.isfinite(ci) else ""
