@@ -92,10 +92,8 @@ def _settings(args):
     protocol = get_protocol(args.protocol)
     fields = protocol.settings_for(dimension)
     fields.setdefault("grains", args.default_grains)
-    box = args.box_mm or [fields.pop("box_length_mm", args.default_box_mm),
-                          fields.pop("box_width_mm", args.default_box_mm)]
-    fields.pop("box_length_mm", None)
-    fields.pop("box_width_mm", None)
+    box = [fields.pop("box_length_mm", args.default_box_mm), fields.pop("box_width_mm", args.default_box_mm)]
+    box = args.box_mm or box
     for option, name in _PROTOCOL_OPTIONS.items():
         if getattr(args, option, None) is not None:
             fields[name] = getattr(args, option)
@@ -149,7 +147,7 @@ def cmd_shear(args):
 
     from .shear.protocols import get_protocol
     from .shear.run import load_shape, run_shear_series
-    from .stats import mean_interval
+    from .stats import mean_spread
 
     settings = _settings(args)
     if args.sample:
@@ -179,7 +177,7 @@ def cmd_shear(args):
                       series)
         angles.append(series.envelope.phi_peak_deg)
     if assemblies > 1:
-        mean, half = mean_interval(angles)
+        mean, _, half = mean_spread(angles)
         print(f"{shape.name}: phi_peak over {assemblies} assemblies = {mean:.1f} +- {half:.1f} deg (95 % interval), "
               f"per assembly " + " ".join(f"{a:.1f}" for a in angles))
     return 0

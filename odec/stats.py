@@ -227,13 +227,14 @@ def size_shape_verdict(table, *, size_column="equivalent_diameter_mm", descripto
     return pd.DataFrame(rows)
 
 
-def mean_interval(values, *, confidence=0.95):
-    """(mean, half-width of the Student-t ``confidence`` interval of the mean) of the finite ``values``; the
-    half-width is NaN for fewer than two values."""
+
+def mean_spread(values, *, confidence=0.95):
+    """(mean, sample standard deviation, half-width of the Student-t ``confidence`` interval of the mean) of the
+    finite ``values``; the spread is NaN for fewer than two values."""
     x = np.asarray([v for v in values if np.isfinite(v)], dtype=float)
     if x.size == 0:
-        return float("nan"), float("nan")
+        return float("nan"), float("nan"), float("nan")
     if x.size == 1:
-        return float(x[0]), float("nan")
-    half = sps.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size)
-    return float(x.mean()), float(half)
+        return float(x[0]), float("nan"), float("nan")
+    sd = float(x.std(ddof=1))
+    return float(x.mean()), sd, float(sps.t.ppf(0.5 + confidence / 2, x.size - 1) * sd / np.sqrt(x.size))

@@ -65,8 +65,9 @@ def common_gap_mm(campaign, dimension, shapes, gradation):
     box = campaign.box if dimension == 3 else campaign.box_2d
     if box.get("gap_mm") is not None:
         return float(box["gap_mm"])
-    if get_protocol(campaign.protocol).settings_for(dimension).get("gap_mm") is not None:
-        return float(get_protocol(campaign.protocol).settings_for(dimension)["gap_mm"])
+    protocol_gap = get_protocol(campaign.protocol).settings_for(dimension).get("gap_mm")
+    if protocol_gap is not None:
+        return float(protocol_gap)
     probe = _settings(campaign, dimension, campaign.normal_stress_kpa[0], campaign.first_seed, gradation,
                       rounded=True, gap_mm=None)
     return min(default_gap_mm(probe, shape) for shape in shapes)

@@ -19,15 +19,9 @@ CONFIDENCE = 0.95
 
 def spread(values):
     """(mean, sample standard deviation, half-width of the Student-t confidence interval) of ``values``."""
-    from scipy.stats import t
+    from ..stats import mean_spread
 
-    x = np.asarray([v for v in values if np.isfinite(v)], dtype=float)
-    if x.size == 0:
-        return math.nan, math.nan, math.nan
-    if x.size == 1:
-        return float(x[0]), math.nan, math.nan
-    sd = float(x.std(ddof=1))
-    return float(x.mean()), sd, float(t.ppf(0.5 + CONFIDENCE / 2, x.size - 1) * sd / math.sqrt(x.size))
+    return mean_spread(values, confidence=CONFIDENCE)
 
 
 def group_results(campaign, states, *, accepted_only=True):

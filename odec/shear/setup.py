@@ -423,16 +423,17 @@ def smallest_contact_mass(shape, *, density=1.0, size=1.0):
     mass = density * shape.volume * size ** 3
     inverse = np.linalg.inv(density * np.asarray(shape.inertia, dtype=float) * size ** 5)
     u = _unit_vectors()
-    worst = 0.0
-    for centre, radius in zip(np.asarray(shape.centres) * size, np.asarray(shape.radii) * size):
-        points = centre + radius * u
-        for p, normal in zip(points, u):
-            cross = np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])  # p x . as a matrix
-            form = cross.T @ inverse @ cross  # (p x n)^T I^-1 (p x n) = n^T form n
-            worst = max(worst, float(normal @ form @ normal))
-            plane = np.eye(3) - np.outer(normal, normal)  # tangential directions: the plane normal to n
-            worst = max(worst, float(np.linalg.eigvalsh(plane @ form @ plane).max()))
-    return 1.0 / (1.0 / mass + worst)
+    radii = np.asarray(shape.radii) * size
+    points = (np.asarray(shape.centres)[:, None, :] * size + radii[:, None, None] * u[None]).reshape(-1, 3)
+    normals = np.tile(u, (len(radii), 1))
+    zero = np.zeros(len(points))
+    x, y, z = points.T
+    cross = np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], 1)
+    form = np.transpose(cross, (0, 2, 1)) @ inverse @ cross  # (p x n)^T I^-1 (p x n) = n^T form n, per point
+    normal = np.einsum("ki,kij,kj->k", normals, form, normals)
+    plane = np.eye(3) - normals[:, :, None] * normals[:, None, :]  # tangential directions: the plane normal to n
+    tangential = np.linalg.eigvalsh(plane @ form @ plane).max(axis=1)
+    return 1.0 / (1.0 / mass + max(0.0, float(normal.max()), float(tangential.max())))
 
 
 def linear_critical_timestep(settings, shape):
@@ -603,8 +604,12 @@ def default_gap_mm(settings, shape):
     """The gap (mm) between the box halves when none is given: ``gap_fraction`` D50, kept below 0.9 of the
     smallest sub-sphere's diameter (no grain can pass it, and no clump can wedge a small sphere into it; measured:
     with a gap of 0.14 mm, tips of the Daytona clump's 0.05 mm spheres sat 0.1 mm deep in the slit)."""
-    narrowest = 2.0 * shape.smallest_radius * min(settings.gradation.sizes_mm)
-    return min(settings.gap_fraction * settings.gradation.d50_mm, 0.9 * narrowest)
+    return min(settings.gap_fraction * settings.gradation.d50_mm, 0.9 * _narrowest_subsphere_mm(settings, shape))
+
+
+def _narrowest_subsphere_mm(settings, shape):
+    """Diameter (mm) of the smallest sub-sphere of the smallest size class."""
+    return 2.0 * shape.smallest_radius * min(settings.gradation.sizes_mm)
 
 
 def box_gap_mm(settings, shape):
@@ -612,7 +617,7 @@ def box_gap_mm(settings, shape):
     :func:`default_gap_mm`. A campaign gives every material the same ``gap_mm``."""
     if settings.gap_mm is None:
         return default_gap_mm(settings, shape)
-    narrowest = 2.0 * shape.smallest_radius * min(settings.gradation.sizes_mm)
+    narrowest = _narrowest_subsphere_mm(settings, shape)
     if settings.gap_mm > narrowest:
         raise InputError(f"gap_mm {settings.gap_mm:g} mm is wider than the smallest sub-sphere of {shape.name!r} "
                          f"({narrowest:.4g} mm across): grains could slip between the box halves")
