@@ -64,11 +64,22 @@ def run_on_slurm(campaign, todo, *, stream):
             job.result()
         except Exception as error:  # submitit re-raises the task's error, or reports a task SLURM killed
             message = str(error).strip().splitlines()
-            state = job.state
+            state = _final_state(job)
             print(f"  {labels[job.job_id]} (SLURM {job.job_id}, {state}): {message[-1] if message else error}",
                   file=stream, flush=True)
             mark_ended_task(output / "runs" / keys[job.job_id], job.job_id, state)
     return jobs
+
+
+def _final_state(job, *, wait_s=30.0):
+    """The job's SLURM state once accounting has caught up: right after a task is cancelled, sacct may still say
+    RUNNING for a few seconds."""
+    deadline = time.monotonic() + wait_s
+    state = job.state
+    while state in ("RUNNING", "PENDING", "COMPLETING", "UNKNOWN") and time.monotonic() < deadline:
+        time.sleep(POLL_S)
+        state = job.state
+    return state
 
 
 def mark_ended_task(run_dir, job_id, state):
