@@ -368,3 +368,31 @@ def test_static_site_loads_in_headless_chromium(tmp_path, library):
     subprocess.run([browser, *flags, "--window-size=1200,900", f"--screenshot={shot}",
                     (site / "index.html").as_uri()], capture_output=True, timeout=120)
     assert shot.exists() and iio.imread(shot).shape[:2] == (900, 1200)
+
+
+def test_reading_a_library_still_being_seeded_waits_for_its_builtin_data(tmp_path):
+    # a library whose schema is committed but whose built-in data is not yet (another process is seeding it, as when
+    # two campaigns start at once on a fresh machine): a reader must not open it read-only and miss the samples
+    from odec.library.commands import open_library
+
+    db = tmp_path / "library.sqlite"
+    ShapeLibrary(db).close()
+    raw = sqlite3.connect(db)
+    raw.execute("DELETE FROM meta WHERE key = 'builtin_data'")
+    raw.commit()
+    raw.close()
+    with open_library(db, write=False) as library:
+        assert library.sample("Daytona Beach")["name"] == "Daytona Beach"
+    raw = sqlite3.connect(db)
+    assert raw.execute("SELECT value FROM meta WHERE key = 'builtin_data'").fetchone() is not None
+    raw.close()
+
+
+def test_first_use_by_concurrent_processes_finds_the_builtin_samples(tmp_path):
+    db = tmp_path / "fresh" / "library.sqlite"
+    procs = [subprocess.Popen(ODEC + ["library", "list", "--db", str(db)], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(3)]
+    for proc in procs:
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+        assert "Daytona Beach" in out
