@@ -18,6 +18,7 @@ from odec.campaigns.runner import DONE, run_campaign, survey
 from odec.campaigns.spec import load_campaign
 from odec.cli import main
 from odec.errors import InputError
+from odec.shear.run import prepare_run
 
 REPO = Path(__file__).resolve().parents[1]
 ODEC = [sys.executable, "-m", "odec.cli"]
@@ -113,6 +114,23 @@ def test_run_keys_change_only_with_what_defines_the_run(tmp_path):
     # a changed contact setting changes every key
     changed = {r.label: r.key for r in plan_campaign(load_campaign(tiny(tmp_path, extra="[contact]\nfriction = 0.4\n")))}
     assert not set(changed.values()) & set(first.values())
+
+
+@pytest.mark.parametrize("constant, value", [("SKIN_FRACTION", 0.2), ("SERVO_GAIN", {"hertz": 1.0, "hooke/stiffness": 1.0}),
+                                             ("FILL_VOLUME_FRACTION", {True: 0.25, False: 0.3})])
+def test_run_keys_follow_what_liggghts_reads(tmp_path, monkeypatch, constant, value):
+    # a module constant that changes the rendered inputs (not the settings) makes new runs: no stale result is
+    # taken for one made with other inputs
+    import odec.shear.setup as setup
+
+    first = {r.label: r.key for r in plan_campaign(load_campaign(tiny(tmp_path)))}
+    monkeypatch.setattr(setup, constant, value)
+    changed = {r.label: r.key for r in plan_campaign(load_campaign(tiny(tmp_path)))}
+    assert not set(changed.values()) & set(first.values())
+    # and the key recorded in a prepared run folder is the planned one
+    run = plan_campaign(load_campaign(tiny(tmp_path)))[0]
+    prepare_run(run.settings, run.shape, tmp_path / "run")
+    assert json.loads((tmp_path / "run" / "run.json").read_text())["key"] == run.key
 
 
 def _start(campaign_file, out, *extra):

@@ -64,3 +64,23 @@ def test_binary_garbage_raises(tmp_path, parser):
     path.write_bytes(bytes(range(256)) * 4)
     with pytest.raises(ParseError):
         parser(path)
+
+
+def test_stage_costs_sum_loops_per_odec_stage():
+    from odec.liggghts.parsers import parse_stage_costs
+
+    log = "\n".join([
+        "Loop time of 0.5 on 1 procs for 1 steps with 10 atoms, finish time x",
+        "ODEC_STAGE settle",
+        "Loop time of 2.0 on 1 procs for 100 steps with 10 atoms",
+        "ODEC_STAGE consolidate",
+        "Loop time of 1.0 on 1 procs for 200 steps with 10 atoms",
+        "ODEC_CONSOLIDATING ferr=0.1",
+        "Loop time of 3.0 on 1 procs for 200 steps with 9 atoms",
+        "ODEC_STAGE shear steps=400 from=501",
+        "Loop time of 4.0 on 1 procs for 400 steps with 9 atoms", ""])
+    costs = parse_stage_costs(log)
+    assert list(costs["stage"]) == ["start", "settle", "consolidate", "shear"]
+    assert list(costs["steps"]) == [1, 100, 400, 400]
+    assert list(costs["seconds"]) == [0.5, 2.0, 4.0, 4.0]
+    assert list(costs["atom_steps"]) == [10, 1000, 200 * 10 + 200 * 9, 3600]

@@ -105,6 +105,38 @@ def parse_log_thermo(source):
     return blocks
 
 
+_LOOP_TIME = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+
+
+def parse_stage_costs(source):
+    """Time and work per stage of an odec run, from its LIGGGHTS log: a DataFrame with one row per stage (in the
+    order met) and columns ``stage``, ``seconds`` (LIGGGHTS' loop time), ``steps`` and ``atom_steps`` (atoms times
+    steps, summed over the stage's ``run`` commands).
+
+    Stages are named by the ``ODEC_STAGE name`` lines the odec script prints; loops before the first are ``start``.
+    """
+    text, _ = _read_text(source)
+    stage, order, totals = "start", [], {}
+    for line in text.splitlines():
+        if line.startswith("ODEC_STAGE"):
+            fields = line.split()
+            stage = fields[1] if len(fields) > 1 else "unnamed"
+            continue
+        match = _LOOP_TIME.match(line)
+        if match is None:
+            continue
+        seconds, steps, atoms = float(match[1]), int(match[3]), int(match[4])
+        if stage not in totals:
+            order.append(stage)
+            totals[stage] = [0.0, 0, 0]
+        total = totals[stage]
+        total[0] += seconds
+        total[1] += steps
+        total[2] += steps * atoms
+    return pd.DataFrame([(name, *totals[name]) for name in order],
+                        columns=["stage", "seconds", "steps", "atom_steps"])
+
+
 def _thermo_frame(header, rows, *, complete):
     frame = pd.DataFrame(rows, columns=header)
     if "Step" in frame:

@@ -102,7 +102,7 @@ def prepare_run(settings, shape, run_dir, *, source_clump_text=None, profile=Non
     run_dir = inputs.write(run_dir)
     version = profile.version() if profile is not None else None
     write_json_atomic(run_dir / "run.json", {
-        "key": run_key(settings, shape), "status": "prepared", "liggghts_version": version,
+        "key": run_key(settings, shape, inputs), "status": "prepared", "liggghts_version": version,
         "parameters": inputs.parameters,
     })
     return run_dir

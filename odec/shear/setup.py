@@ -749,11 +749,20 @@ def _particles_text(s, shape, seeds):
     return "\n".join(lines) + "\n"
 
 
-def run_key(settings, shape):
-    """A short hash of everything that defines a run (settings, shape and the LIGGGHTS scripts), stable across
-    sessions."""
-    # the LIGGGHTS scripts are part of what defines a run: results of an older script are not this run's
-    scripts = hashlib.sha256((template_text("shear3d.in") + template_text("consolidate.in")).encode()).hexdigest()
-    payload = json.dumps({"settings": settings.as_dict(), **shape.fingerprint(), "scripts": scripts},
-                         sort_keys=True)
+def run_key(settings, shape, inputs=None):
+    """A short hash of what defines a run: its settings and every file LIGGGHTS reads (the rendered script,
+    parameters, contact and particle files, meshes and clump templates), stable across sessions.
+
+    Anything that changes what LIGGGHTS reads (a template, a module constant such as the servo gain or the skin,
+    the grain shape) changes the key, so a campaign never takes an older run's results for this one.
+    ``parameters.json`` (odec's record of the run) and the copied source clump are not read by LIGGGHTS and do
+    not count. ``inputs`` is the run's :class:`ShearInputSet` when already made.
+    """
+    inputs = inputs if inputs is not None else make_input_set(settings, shape)
+    files = {name: hashlib.sha256(text.encode()).hexdigest() for name, text in sorted(inputs.files.items())
+             if name not in _UNREAD_FILES}
+    payload = json.dumps({"settings": settings.as_dict(), "files": files}, sort_keys=True)
     return hashlib.sha256(payload.encode()).hexdigest()[:12]
+
+
+_UNREAD_FILES = ("parameters.json", "clump_source.multisphere")

@@ -1,0 +1,124 @@
+"""Cost of an honest shear test (issue 18), per lever, against the previous settings measured in the same run.
+
+Each lever is one reduced test of the dissertation protocol on the Daytona Beach clump (table 7.8, 39 spheres):
+by default 200 grains in a 2 x 2 mm box (the 800-grain, 4 x 4 mm sample of table 7.2 at a quarter of its plan, so
+the same height, time step and shear speed), at 200 kPa, sheared 0.3 mm. Printed per lever:
+
+- the time step (s) and the steps per mm sheared (the cost of a test at a given shear distance);
+- sub-sphere-steps per second of the shear stage (the cost of a step; LIGGGHTS' own loop times);
+- seconds per stage and in all, and the full table-7.2 test's estimated LIGGGHTS time (the shear stage scaled to
+  2.1 mm and 4 times the grains, the preparation to 4 times the grains);
+- the reduced test's tau / sigma at its maximum, for orientation only: angles are compared on the committed
+  validation campaigns (docs/validation/), three assemblies each, not on one reduced test.
+
+A lever that loses grains or fails is reported as such. Two tests run at once (``--workers``), as a campaign does.
+
+    .venv/bin/python benchmarks/shear_cost.py [--grains 200 --box-mm 2 --shear-mm 0.3 --levers base walls-10x]
+"""
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from odec.liggghts.parsers import parse_stage_costs
+
+# name: (what it changes, odec shear options, module constants patched in odec.shear.setup)
+LEVERS = {
+    "previous": ("the dissertation protocol as committed in docs/validation/table7_2 (walls 40 x, gap 0.04 mm, "
+                 "timestep fraction 0.2)", ["--wall-stiffness", "20000", "--gap-mm", "0.04"], {}),
+    "current": ("the dissertation protocol as it is now", [], {}),
+    "timestep-0.3": ("timestep fraction 0.3 instead of 0.2 (walls 40 x)",
+                     ["--wall-stiffness", "20000", "--gap-mm", "0.04", "--timestep-fraction", "0.3"], {}),
+    "walls-10x": ("walls 10 x the grain contact instead of 40 x (the platen's), gap 0.04 mm",
+                  ["--wall-stiffness", "5000", "--gap-mm", "0.04"], {}),
+    "walls-10x-gap-0.02": ("walls 10 x, gap 0.02 mm", ["--wall-stiffness", "5000", "--gap-mm", "0.02"], {}),
+    "inertial-8e-3": ("shear twice as fast (inertial number 8e-3), walls 40 x",
+                      ["--wall-stiffness", "20000", "--gap-mm", "0.04", "--inertial-number", "8e-3"], {}),
+    "skin-0.05": ("neighbour skin 0.05 D50 instead of 0.1 (walls 40 x)",
+                  ["--wall-stiffness", "20000", "--gap-mm", "0.04"], {"SKIN_FRACTION": 0.05}),
+    "skin-0.2": ("neighbour skin 0.2 D50 instead of 0.1 (walls 40 x)",
+                 ["--wall-stiffness", "20000", "--gap-mm", "0.04"], {"SKIN_FRACTION": 0.2}),
+}
+DEFAULT_LEVERS = ["previous", "current", "timestep-0.3", "walls-10x", "walls-10x-gap-0.02", "inertial-8e-3",
+                  "skin-0.05", "skin-0.2"]
+FULL_GRAINS, FULL_SHEAR_MM = 800, 2.1  # table 7.2's Daytona test
+
+_RUNNER = ("import sys, json; import odec.shear.setup as setup\n"
+           "for name, value in json.loads(sys.argv[1]).items(): setattr(setup, name, value)\n"
+           "from odec.cli import main\nraise SystemExit(main(sys.argv[2:]))\n")
+
+
+def run_lever(name, out, args):
+    _, options, constants = LEVERS[name]
+    command = [sys.executable, "-c", _RUNNER, json.dumps(constants), "shear", "--sample", "Daytona Beach",
+               "--protocol", "dissertation", "--sigma-kpa", str(args.sigma_kpa), "--assemblies", "1",
+               "--grains", str(args.grains), "--box-mm", str(args.box_mm), str(args.box_mm),
+               "--shear-mm", str(args.shear_mm), "--workers", "1", "-o", str(out / name), *options]
+    started = time.monotonic()
+    proc = subprocess.run(command, capture_output=True, text=True)
+    wall = time.monotonic() - started
+    run_dirs = [p for p in (out / name).iterdir() if p.is_dir()] if (out / name).is_dir() else []
+    if proc.returncode != 0 or len(run_dirs) != 1:
+        reason = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        return {"lever": name, "failed": reason[:200], "wall_s": wall}
+    run_dir = run_dirs[0]
+    params = json.loads((run_dir / "parameters.json").read_text())
+    results = json.loads((run_dir / "run.json").read_text())["results"]
+    costs = parse_stage_costs(run_dir / "log.liggghts").set_index("stage")
+    shear = costs.loc["shear"]
+    preparation_s = float(costs["seconds"].sum() - shear["seconds"])
+    scale = FULL_GRAINS / args.grains
+    full_shear_s = float(shear["seconds"]) * scale * FULL_SHEAR_MM / args.shear_mm
+    return {
+        "lever": name, "failed": "",
+        "dt_s": params["derived"]["timestep_s"],
+        "steps_per_mm": params["derived"]["shear_steps"] / args.shear_mm,
+        "subsphere_steps_per_s": float(shear["atom_steps"] / shear["seconds"]),
+        "preparation_s": preparation_s, "shear_s": float(shear["seconds"]), "wall_s": wall,
+        "full_test_estimate_s": preparation_s * scale + full_shear_s,
+        "tau_over_sigma": results["tau_peak_kpa"] / results["sigma_measured_kpa"],
+        "peak_kind": results["peak_kind"],
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grains", type=int, default=200)
+    parser.add_argument("--box-mm", type=float, default=2.0)
+    parser.add_argument("--shear-mm", type=float, default=0.3)
+    parser.add_argument("--sigma-kpa", type=float, default=200.0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--levers", nargs="+", default=DEFAULT_LEVERS, choices=sorted(LEVERS))
+    args = parser.parse_args()
+    if "previous" not in args.levers:
+        args.levers = ["previous", *args.levers]
+    print(f"reduced Daytona test: {args.grains} clumps in {args.box_mm:g} x {args.box_mm:g} mm, "
+          f"{args.sigma_kpa:g} kPa, sheared {args.shear_mm:g} mm; {args.workers} at once", flush=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        with ThreadPoolExecutor(args.workers) as pool:
+            rows = list(pool.map(lambda name: run_lever(name, Path(tmp), args), args.levers))
+    base = rows[0]
+    if base["failed"]:
+        sys.exit(f"the baseline failed: {base['failed']}")
+    print(f"\n{'lever':<20} {'dt (s)':>9} {'steps/mm':>9} {'ssteps/s':>9} {'prep s':>7} {'shear s':>8} "
+          f"{'full test s':>11} {'x faster':>8} {'tau/sigma':>9}")
+    for row in rows:
+        if row["failed"]:
+            print(f"{row['lever']:<20} FAILED: {row['failed']}")
+            continue
+        speedup = base["full_test_estimate_s"] / row["full_test_estimate_s"]
+        print(f"{row['lever']:<20} {row['dt_s']:9.3g} {row['steps_per_mm']:9.0f} {row['subsphere_steps_per_s']:9.3g} "
+              f"{row['preparation_s']:7.1f} {row['shear_s']:8.1f} {row['full_test_estimate_s']:11.0f} "
+              f"{speedup:8.2f} {row['tau_over_sigma']:9.3f}")
+    print()
+    for name in args.levers:
+        print(f"  {name}: {LEVERS[name][0]}")
+
+
+if __name__ == "__main__":
+    main()
