@@ -335,3 +335,38 @@ def test_only_runs_just_the_named_runs_and_reproduces_them(tmp_path):
     assert b.iloc[0]["key"] == mine["key"] and b.iloc[0]["seed"] == mine["seed"]
     assert b.iloc[0]["tau_peak_kpa"] == pytest.approx(mine["tau_peak_kpa"], rel=0.01)
     assert main(["campaign", "run", str(campaign_file), "--only", "nope", "--output", str(one)]) == 1
+
+
+def test_a_grains_axis_scales_the_box_at_the_same_height_and_shear_fraction(tmp_path):
+    path = tiny(tmp_path, sigmas="[100]", assemblies=1)
+    path.write_text(path.read_text().replace("assemblies = 1", "assemblies = 1\ngrains = [1024, 64, 256]"))
+    campaign = load_campaign(path)
+    assert campaign.grain_counts == (64, 256, 1024)
+    runs = plan_campaign(campaign)
+    assert [r.label for r in runs] == ["spheres-3d-64g-100kPa-a1", "spheres-3d-256g-100kPa-a1",
+                                       "spheres-3d-1024g-100kPa-a1"]
+    by_grains = {r.grains: r.settings for r in runs}
+    assert by_grains[64].box_length_mm == 1.9 and by_grains[64].shear_mm == pytest.approx(0.06)
+    assert by_grains[256].box_length_mm == pytest.approx(3.8) and by_grains[256].box_width_mm == pytest.approx(3.8)
+    assert by_grains[1024].box_length_mm == pytest.approx(7.6) and by_grains[1024].shear_mm == pytest.approx(0.24)
+    # same grains per plan area: the same sample height
+    assert len({round(s.grains / (s.box_length_mm * s.box_width_mm), 9) for s in by_grains.values()}) == 1
+    path.write_text(path.read_text().replace("grains = [1024, 64, 256]", "grains = [64, 64]"))
+    with pytest.raises(InputError, match=r"\[grid\]\.grains: grain counts must differ"):
+        load_campaign(path)
+
+
+@pytest.mark.liggghts
+def test_a_size_study_reports_one_row_per_grain_count_and_a_size_plot(tmp_path):
+    path = tiny(tmp_path, sigmas="[100, 200]", assemblies=1)
+    path.write_text(path.read_text().replace("assemblies = 1", "assemblies = 1\ngrains = [64, 100]"))
+    out = tmp_path / "out"
+    assert main(["campaign", "run", str(path), "--output", str(out)]) == 0
+    assert main(["campaign", "report", str(path), "--output", str(out)]) == 0
+    angles = pd.read_csv(out / "report" / "angles.csv")
+    assert list(angles["grains"]) == [64, 100] and angles["phi_peak_mean_deg"].notna().all()
+    results = pd.read_csv(out / "results.csv")
+    assert sorted(results["grains"]) == [64, 64, 100, 100]
+    report = (out / "report" / "report.md").read_text()
+    assert "size.png" in report and "curves-spheres-3d-100g.png" in report
+    assert (out / "report" / "size.png").stat().st_size > 1000

@@ -23,9 +23,13 @@ class PlannedRun:
     source_clump_text: str | None
     note: str = ""
 
+    @property
+    def grains(self):
+        return self.settings.grains
+
     def describe(self):
         return {"key": self.key, "label": self.label, "material": self.material, "dimension": self.dimension,
-                "sigma_kpa": self.sigma_kpa, "assembly": self.assembly, "seed": self.seed,
+                "grains": self.grains, "sigma_kpa": self.sigma_kpa, "assembly": self.assembly, "seed": self.seed,
                 "shape": self.shape.name, "note": self.note}
 
 
@@ -36,17 +40,19 @@ def campaign_gradation(campaign):
     return Gradation.from_d50_cu(g["d50_mm"], g["cu"], classes=g["classes"])
 
 
-def _settings(campaign, dimension, sigma, seed, gradation, *, rounded, gap_mm):
+def _settings(campaign, dimension, sigma, seed, gradation, sample, *, rounded, gap_mm):
     from ..shear.protocols import get_protocol
 
     box = campaign.box if dimension == 3 else campaign.box_2d
-    shear = box["shear_mm"]
+    grains, length_mm, width_mm, shear = sample
     if shear is None:
         shear = get_protocol(campaign.protocol).shear_for(dimension, rounded)
+        if shear is not None:  # the protocol's distance is for its own box: other sizes shear the same fraction
+            shear *= length_mm / box["length_mm"]
     try:
         return ShearSettings(
-            sigma_kpa=float(sigma), grains=box["grains"], seed=int(seed), gradation=gradation,
-            box_length_mm=float(box["length_mm"]), box_width_mm=float(campaign.box["width_mm"]),
+            sigma_kpa=float(sigma), grains=grains, seed=int(seed), gradation=gradation,
+            box_length_mm=float(length_mm), box_width_mm=float(width_mm),
             shear_displacement_mm=None if shear is None else float(shear), gap_mm=gap_mm,
             dimension=dimension, protocol=campaign.protocol, **campaign.settings_fields(dimension))
     except InputError as error:
@@ -69,7 +75,7 @@ def common_gap_mm(campaign, dimension, shapes, gradation):
     if protocol_gap is not None:
         return float(protocol_gap)
     probe = _settings(campaign, dimension, campaign.normal_stress_kpa[0], campaign.first_seed, gradation,
-                      rounded=True, gap_mm=None)
+                      campaign.samples(dimension)[-1], rounded=True, gap_mm=None)
     return min(default_gap_mm(probe, shape) for shape in shapes)
 
 
@@ -127,14 +133,16 @@ def plan_campaign(campaign):
                 if dimension not in material.dimensions():
                     continue
                 shapes = material_shapes[material.name, dimension]
-                for k, seed in enumerate(seeds, start=1):
-                    shape, text, note = shapes[seed]
-                    for sigma in campaign.normal_stress_kpa:
-                        settings = _settings(campaign, dimension, sigma, seed, gradation, rounded=shape.is_sphere,
-                                             gap_mm=gaps[dimension])
-                        label = f"{material.name}-{dimension}d-{sigma:g}kPa-a{k}"
-                        runs.append(PlannedRun(run_key(settings, shape), label, material.name, dimension,
-                                               float(sigma), k, seed, settings, shape, text, note))
+                for sample in campaign.samples(dimension):
+                    size = f"-{sample[0]}g" if campaign.grain_counts else ""
+                    for k, seed in enumerate(seeds, start=1):
+                        shape, text, note = shapes[seed]
+                        for sigma in campaign.normal_stress_kpa:
+                            settings = _settings(campaign, dimension, sigma, seed, gradation, sample,
+                                                 rounded=shape.is_sphere, gap_mm=gaps[dimension])
+                            label = f"{material.name}-{dimension}d{size}-{sigma:g}kPa-a{k}"
+                            runs.append(PlannedRun(run_key(settings, shape), label, material.name, dimension,
+                                                   float(sigma), k, seed, settings, shape, text, note))
     finally:
         if "lib" in opened:
             opened["lib"].close()

@@ -25,13 +25,14 @@ def spread(values):
 
 
 def group_results(campaign, states, *, accepted_only=True):
-    """{(material, dimension): {assembly: [ShearTestResult sorted by stress]}} of the finished runs (only those
-    that may enter an envelope, unless ``accepted_only`` is false)."""
+    """{(material, dimension, grains): {assembly: [ShearTestResult sorted by stress]}} of the finished runs (only
+    those that may enter an envelope, unless ``accepted_only`` is false)."""
     groups = {}
     for state in states:
         if state.status == DONE and (state.result.accepted or not accepted_only):
             run = state.run
-            groups.setdefault((run.material, run.dimension), {}).setdefault(run.assembly, []).append(state.result)
+            groups.setdefault((run.material, run.dimension, run.grains), {}).setdefault(run.assembly, []).append(
+                state.result)
     for assemblies in groups.values():
         for tests in assemblies.values():
             tests.sort(key=lambda t: t.sigma_kpa)
@@ -45,49 +46,48 @@ def _envelope(tests):
 
 
 def angle_table(campaign, states):
-    """One row per material and dimension: angles over assemblies and the envelope of all tests pooled."""
+    """One row per material, dimension and sample size: angles over assemblies and the envelope of all tests
+    pooled."""
     import pandas as pd
 
     rows = []
-    wanted = {(m.name, d) for m in campaign.materials for d in campaign.dimensions if d in m.dimensions()}
+    wanted = [(m, d, n) for m in campaign.materials for d in campaign.dimensions if d in m.dimensions()
+              for n, *_ in campaign.samples(d)]
     groups = group_results(campaign, states)
     everything = group_results(campaign, states, accepted_only=False)
-    for material in campaign.materials:
-        for dimension in campaign.dimensions:
-            if (material.name, dimension) not in wanted:
-                continue
-            assemblies = groups.get((material.name, dimension), {})
-            every = everything.get((material.name, dimension), {})
-            rejected = [t for tests in every.values() for t in tests if not t.accepted]
-            accepted = [t for tests in assemblies.values() for t in tests]
-            envelopes = {k: _envelope(tests) for k, tests in sorted(assemblies.items()) if len(tests)}
-            pooled = _envelope([t for tests in assemblies.values() for t in tests]) if assemblies else None
-            peak = spread([e.phi_peak_deg for e in envelopes.values()])
-            residual = spread([e.phi_residual_deg for e in envelopes.values()])
-            dilation = spread([e.dilation_angle_deg for e in envelopes.values()])
-            planned = campaign.assemblies * len(campaign.normal_stress_kpa)
-            rows.append({
-                "material": material.name, "dimension": dimension, "dissertation": material.dissertation,
-                "tests": sum(len(t) for t in assemblies.values()), "tests_planned": planned,
-                "tests_rejected": len(rejected),
-                "peak_reached": bool(accepted) and all(t.summary.peak_reached for t in accepted),
-                "peaks_not_reached": sum(not t.summary.peak_reached for t in accepted),
-                "grains": (campaign.box if dimension == 3 else campaign.box_2d)["grains"],
-                "dz_final_mean_mm": (float(np.mean([t.summary.dz_final_mm for t in accepted])) if accepted
-                                     else math.nan),
-                "dz_min_mean_mm": (float(np.mean([t.summary.dz_min_mm for t in accepted])) if accepted
-                                   else math.nan),
-                "void_ratio_consolidated_mean": (float(np.mean([t.consolidated.void_ratio for t in accepted]))
-                                                 if accepted else math.nan),
-                "assemblies": len(envelopes),
-                "phi_peak_mean_deg": peak[0], "phi_peak_sd_deg": peak[1], "phi_peak_ci95_deg": peak[2],
-                "phi_residual_mean_deg": residual[0], "phi_residual_sd_deg": residual[1],
-                "phi_residual_ci95_deg": residual[2], "dilation_angle_mean_deg": dilation[0],
-                "phi_peak_pooled_deg": pooled.phi_peak_deg if pooled else math.nan,
-                "r2_peak_pooled": pooled.r2_peak if pooled else math.nan,
-                "c_peak_pooled_kpa": pooled.c_peak_kpa if pooled else math.nan,
-                "per_assembly_phi_peak_deg": " ".join(f"{e.phi_peak_deg:.1f}" for e in envelopes.values()),
-            })
+    for material, dimension, grains in wanted:
+        assemblies = groups.get((material.name, dimension, grains), {})
+        every = everything.get((material.name, dimension, grains), {})
+        rejected = [t for tests in every.values() for t in tests if not t.accepted]
+        accepted = [t for tests in assemblies.values() for t in tests]
+        envelopes = {k: _envelope(tests) for k, tests in sorted(assemblies.items()) if len(tests)}
+        pooled = _envelope([t for tests in assemblies.values() for t in tests]) if assemblies else None
+        peak = spread([e.phi_peak_deg for e in envelopes.values()])
+        residual = spread([e.phi_residual_deg for e in envelopes.values()])
+        dilation = spread([e.dilation_angle_deg for e in envelopes.values()])
+        planned = campaign.assemblies * len(campaign.normal_stress_kpa)
+        rows.append({
+            "material": material.name, "dimension": dimension, "dissertation": material.dissertation,
+            "tests": sum(len(t) for t in assemblies.values()), "tests_planned": planned,
+            "tests_rejected": len(rejected),
+            "peak_reached": bool(accepted) and all(t.summary.peak_reached for t in accepted),
+            "peaks_not_reached": sum(not t.summary.peak_reached for t in accepted),
+            "grains": grains,
+            "dz_final_mean_mm": (float(np.mean([t.summary.dz_final_mm for t in accepted])) if accepted
+                                 else math.nan),
+            "dz_min_mean_mm": (float(np.mean([t.summary.dz_min_mm for t in accepted])) if accepted
+                               else math.nan),
+            "void_ratio_consolidated_mean": (float(np.mean([t.consolidated.void_ratio for t in accepted]))
+                                             if accepted else math.nan),
+            "assemblies": len(envelopes),
+            "phi_peak_mean_deg": peak[0], "phi_peak_sd_deg": peak[1], "phi_peak_ci95_deg": peak[2],
+            "phi_residual_mean_deg": residual[0], "phi_residual_sd_deg": residual[1],
+            "phi_residual_ci95_deg": residual[2], "dilation_angle_mean_deg": dilation[0],
+            "phi_peak_pooled_deg": pooled.phi_peak_deg if pooled else math.nan,
+            "r2_peak_pooled": pooled.r2_peak if pooled else math.nan,
+            "c_peak_pooled_kpa": pooled.c_peak_kpa if pooled else math.nan,
+            "per_assembly_phi_peak_deg": " ".join(f"{e.phi_peak_deg:.1f}" for e in envelopes.values()),
+        })
     return pd.DataFrame(rows)
 
 
@@ -121,23 +121,26 @@ def _plots(campaign, states, out):
 
     paths = []
     groups = group_results(campaign, states)
-    for (material, dimension), assemblies in sorted(groups.items()):
-        stem = f"{material}-{dimension}d"
+    for (material, dimension, grains), assemblies in sorted(groups.items()):
+        stem = _stem(campaign, material, dimension, grains)
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
         for k, tests in sorted(assemblies.items()):
             for t in tests:
                 a1.plot(t.history["shear_displacement_mm"], t.history["shear_stress_kpa"], lw=0.8,
                         label=f"a{k}, σ {t.sigma_kpa:g}")
                 a2.plot(t.history["shear_displacement_mm"], t.history["dz_mm"] * 1e3, lw=0.8)
-        a1.set(xlabel="shear displacement (mm)", ylabel="shear stress (kPa)", title=f"{material}, {dimension}D")
+        a1.set(xlabel="shear displacement (mm)", ylabel="shear stress (kPa)",
+               title=f"{material}, {dimension}D" + (f", {grains} grains" if campaign.grain_counts else ""))
         a2.set(xlabel="shear displacement (mm)", ylabel="vertical displacement (µm)", title="dilation")
         a1.legend(fontsize=6, ncol=2)
         paths.append(save_figure_atomic(fig, out / f"curves-{stem}.png"))
-    for (material, dimension), assemblies in sorted(groups.items()):
-        paths.append(_sample_picture(material, dimension, assemblies, out))
+    for (material, dimension, grains), assemblies in sorted(groups.items()):
+        paths.append(_sample_picture(_stem(campaign, material, dimension, grains), assemblies, out))
+    if len(campaign.grain_counts) > 1:
+        paths.append(_size_plot(campaign, states, out))
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     top = 0.0
-    for n, ((material, dimension), assemblies) in enumerate(sorted(groups.items())):
+    for n, ((material, dimension, grains), assemblies) in enumerate(sorted(groups.items())):
         tests = [t for ts in assemblies.values() for t in ts]
         sigma = np.array([t.sigma_kpa for t in tests])
         tau = np.array([t.summary.tau_peak_kpa for t in tests])
@@ -146,7 +149,8 @@ def _plots(campaign, states, out):
         ax.plot(sigma, tau, "o" if dimension == 3 else "s", color=colour, ms=4)
         s = np.linspace(0, sigma.max() * 1.1, 10)
         ax.plot(s, s * np.tan(np.radians(env.phi_peak_deg)), "-" if dimension == 3 else "--", color=colour,
-                label=f"{material} {dimension}D: φ = {env.phi_peak_deg:.1f}°")
+                label=f"{material} {dimension}D" + (f" {grains} grains" if campaign.grain_counts else "")
+                + f": φ = {env.phi_peak_deg:.1f}°")
         top = max(top, float(sigma.max()) * 1.1)
     ax.set(xlabel="normal stress (kPa)", ylabel="peak shear stress (kPa)", title="peak envelopes (all assemblies)",
            xlim=(0, top or None), ylim=(0, None))
@@ -156,7 +160,35 @@ def _plots(campaign, states, out):
     return paths
 
 
-def _sample_picture(material, dimension, assemblies, out):
+def _stem(campaign, material, dimension, grains):
+    """File-name stem of a group's plots: material and dimension, and the grain count on a sample-size axis."""
+    return f"{material}-{dimension}d" + (f"-{grains}g" if campaign.grain_counts else "")
+
+
+@plain_text
+def _size_plot(campaign, states, out):
+    """phi peak (mean and 95 % interval over assemblies) against the number of grains, per material and
+    dimension."""
+    import matplotlib.pyplot as plt
+
+    table = angle_table(campaign, states)
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for n, ((material, dimension), rows) in enumerate(table.groupby(["material", "dimension"], sort=True)):
+        rows = rows[np.isfinite(rows["phi_peak_mean_deg"])].sort_values("grains")
+        if rows.empty:
+            continue
+        ci = np.nan_to_num(rows["phi_peak_ci95_deg"].to_numpy(), nan=0.0)
+        ax.errorbar(rows["grains"], rows["phi_peak_mean_deg"], yerr=ci, marker="o" if dimension == 3 else "s",
+                    capsize=3, color=f"C{n % 10}", label=f"{material} {dimension}D")
+    ax.set(xscale="log", xlabel="grains per sample", ylabel="φ peak (°), mean ± 95 % interval",
+           title="friction angle against sample size")
+    ax.set_xticks(list(campaign.grain_counts), [str(n) for n in campaign.grain_counts])
+    ax.minorticks_off()
+    ax.legend(fontsize=7)
+    return save_figure_atomic(fig, out / "size.png")
+
+
+def _sample_picture(stem, assemblies, out):
     """The picture of one sample after shearing for a group (first assembly, middle stress), made from the run's
     dumps if the run folder lacks it, copied into the report folder."""
     from ..atomic import write_bytes_atomic
@@ -165,8 +197,8 @@ def _sample_picture(material, dimension, assemblies, out):
     tests = assemblies[min(assemblies)]
     test = tests[len(tests) // 2]
     if not has_sample_views(test.run_dir):
-        write_sample_views(test.run_dir, title=f"{material}, {dimension}D, {test.sigma_kpa:g} kPa: after shearing")
-    return write_bytes_atomic(out / f"sample-{material}-{dimension}d.png", (test.run_dir / "sample.png").read_bytes())
+        write_sample_views(test.run_dir, title=f"{stem}, {test.sigma_kpa:g} kPa: after shearing")
+    return write_bytes_atomic(out / f"sample-{stem}.png", (test.run_dir / "sample.png").read_bytes())
 
 
 def write_report(campaign, states):
@@ -182,7 +214,7 @@ def write_report(campaign, states):
     pictures = _plots(campaign, states, out)
     done = sum(s.status == DONE for s in states)
     sections = []  # (title, markdown body, html body)
-    summary = [(r["material"], f"{r['dimension']}D", f"{r['tests']}/{r['tests_planned']}"
+    summary = [(r["material"], f"{r['dimension']}D", r["grains"], f"{r['tests']}/{r['tests_planned']}"
                 + (f" ({r['tests_rejected']} rejected)" if r["tests_rejected"] else ""), r["assemblies"],
                 _angle(r, "phi_peak"), ("-" if not r["tests"] else "yes" if r["peak_reached"]
                                          else f"no ({r['peaks_not_reached']} still rising)"),
@@ -191,13 +223,15 @@ def write_report(campaign, states):
                 f"{_fmt(r['dz_min_mean_mm'] * 1e3, 0)} / {_fmt(r['dz_final_mean_mm'] * 1e3, 0)}",
                 _fmt(r["dilation_angle_mean_deg"]), r["per_assembly_phi_peak_deg"])
                for _, r in table.iterrows()]
-    header = ("material", "dim", "tests", "assemblies", f"φ peak (°, mean ± {CONFIDENCE:.0%} CI)", "peaks reached",
+    header = ("material", "dim", "grains", "tests", "assemblies", f"φ peak (°, mean ± {CONFIDENCE:.0%} CI)", "peaks reached",
               "φ residual (°)", "φ peak, pooled (°)", "R² pooled", "void ratio consolidated",
               "dz min / final (µm)", "dilation angle (°)", "φ peak per assembly")
     sections.append(("Friction angles", header, summary))
     compare = []
     for material in campaign.materials:
-        rows = {int(r["dimension"]): r for _, r in table.iterrows() if r["material"] == material.name}
+        # the largest sample of each dimension (the only one without a sample-size axis)
+        rows = {int(r["dimension"]): r for _, r in table.sort_values("grains").iterrows()
+                if r["material"] == material.name}
         reference = {m: (d2, d3, e) for m, d2, d3, e in TABLE_7_3}.get(material.dissertation, ("-", "-", "-"))
         compare.append((material.name, _angle(rows[2], "phi_peak") if 2 in rows else "not run",
                         _angle(rows[3], "phi_peak") if 3 in rows else "not run",
@@ -220,9 +254,9 @@ def write_report(campaign, states):
              + (" 2D stresses are force per unit length over the layer's width." if 2 in campaign.dimensions else "")
              + " A test enters an envelope only when its consolidation met its criteria and its normal stress held "
              "within 2 % of the target; '≥' marks an angle whose tests did not all reach a peak. Samples: "
-             + "; ".join(f"{d}D {box['grains']} grains in a {box['length_mm']:g}"
-                         + (f" x {box['width_mm']:g}" if d == 3 else "") + " mm box"
-                         for d, box in ((3, campaign.box), (2, campaign.box_2d)) if d in campaign.dimensions)
+             + "; ".join(f"{d}D {n} grains in a {length:g}" + (f" x {width:g}" if d == 3 else "")
+                         + " mm box" + (f", sheared {shear:.3g} mm" if shear else "")
+                         for d in (3, 2) if d in campaign.dimensions for n, length, width, shear in campaign.samples(d))
              + " (the dissertation: 800 grains in 4 x 4 mm in 3D, table 7.2; 416 in 12 mm in 2D, table 7.1).")
     md = [f"# Campaign {campaign.name}", "", intro, ""]
     page = [f"<h1>Campaign {html.escape(campaign.name)}</h1>", f"<p>{html.escape(intro).replace('**', '')}</p>"]

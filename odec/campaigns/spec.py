@@ -78,6 +78,7 @@ class Campaign:
     text: str = ""
     protocol: str = "default"
     loading: dict = field(default_factory=dict)
+    grain_counts: tuple = ()  # [grid] grains: a sample-size axis (empty: the [box] / [box_2d] sample alone)
 
     def settings_fields(self, dimension):
         """ShearSettings fields of a ``dimension``-D run from the protocol, then the file's [contact] and
@@ -95,6 +96,24 @@ class Campaign:
     @property
     def base(self):
         return self.source.parent
+
+    def samples(self, dimension):
+        """The ``dimension``-D samples of the grid: (grains, box length mm, box width mm, shear mm or None).
+
+        Without a ``[grid] grains`` axis, the ``[box]`` (3D) or ``[box_2d]`` sample alone. With it, each count n
+        keeps the sample's proportions and height: the 3D plan is scaled by sqrt(n / N) in both directions, the
+        quasi-2D length by n / N (N the box's own ``grains``), and a shear distance given for the box scales with
+        its length, so every size is sheared the same fraction of its length.
+        """
+        box = self.box if dimension == 3 else self.box_2d
+        counts = self.grain_counts or (box["grains"],)
+        out = []
+        for n in counts:
+            scale = (n / box["grains"]) ** (0.5 if dimension == 3 else 1.0)
+            shear = None if box["shear_mm"] is None else box["shear_mm"] * scale
+            out.append((n, box["length_mm"] * scale, self.box["width_mm"] * (scale if dimension == 3 else 1.0),
+                        shear))
+        return out
 
 
 class _Reader:
@@ -268,7 +287,7 @@ def campaign_from_dict(data, source, *, output=None, text=""):
         top.fail(f"material names must differ: {names}")
 
     grid = _Reader(source, "grid", data.get("grid", {}))
-    grid.allow(("normal_stress_kpa", "assemblies", "first_seed", "dimensions"))
+    grid.allow(("normal_stress_kpa", "assemblies", "first_seed", "dimensions", "grains"))
     dims = grid.numbers("dimensions", low=0, kind=int) or (3,)
     if not set(dims) <= {2, 3} or len(set(dims)) != len(dims):
         grid.fail(f"must hold 2 and/or 3, got {list(dims)}", "dimensions")
@@ -278,6 +297,9 @@ def campaign_from_dict(data, source, *, output=None, text=""):
         grid.fail(f"normal stresses must differ: {list(sigmas)}", "normal_stress_kpa")
     assemblies = grid.get("assemblies", int, protocol.assemblies, low=1, high=1000)
     first_seed = grid.get("first_seed", int, 1, low=0, high=10 ** 9)
+    grain_counts = grid.numbers("grains", low=1, kind=int) or ()
+    if len(set(grain_counts)) != len(grain_counts):
+        grid.fail(f"grain counts must differ: {list(grain_counts)}", "grains")
     for m in materials:
         if not set(m.dimensions()) & set(dims):
             top.fail(f"material {m.name!r} runs in {list(m.dimensions())}D only, the grid asks for {list(dims)}D")
@@ -344,4 +366,4 @@ def campaign_from_dict(data, source, *, output=None, text=""):
                "partition")
     return Campaign(name, source, description, output, materials, sigmas, assemblies, first_seed, dims, box, box_2d,
                     gradation, contact, numerics, executor, workers, timeout, library, slurm, text, protocol.name,
-                    loading)
+                    loading, tuple(sorted(grain_counts)))
