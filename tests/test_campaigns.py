@@ -19,6 +19,7 @@ from odec.campaigns.spec import load_campaign
 from odec.cli import main
 from odec.errors import InputError
 from odec.shear.run import prepare_run
+from odec.shear.setup import derive
 
 REPO = Path(__file__).resolve().parents[1]
 ODEC = [sys.executable, "-m", "odec.cli"]
@@ -337,21 +338,23 @@ def test_only_runs_just_the_named_runs_and_reproduces_them(tmp_path):
     assert main(["campaign", "run", str(campaign_file), "--only", "nope", "--output", str(one)]) == 1
 
 
-def test_a_grains_axis_scales_the_box_at_the_same_height_and_shear_fraction(tmp_path):
+def test_a_grains_axis_scales_the_box_at_the_same_proportions_and_shear_fraction(tmp_path):
     path = tiny(tmp_path, sigmas="[100]", assemblies=1)
-    path.write_text(path.read_text().replace("assemblies = 1", "assemblies = 1\ngrains = [1024, 64, 256]"))
+    path.write_text(path.read_text().replace("assemblies = 1", "assemblies = 1\ngrains = [4096, 64, 512]"))
     campaign = load_campaign(path)
-    assert campaign.grain_counts == (64, 256, 1024)
+    assert campaign.grain_counts == (64, 512, 4096)
     runs = plan_campaign(campaign)
-    assert [r.label for r in runs] == ["spheres-3d-64g-100kPa-a1", "spheres-3d-256g-100kPa-a1",
-                                       "spheres-3d-1024g-100kPa-a1"]
+    assert [r.label for r in runs] == ["spheres-3d-64g-100kPa-a1", "spheres-3d-512g-100kPa-a1",
+                                       "spheres-3d-4096g-100kPa-a1"]
     by_grains = {r.grains: r.settings for r in runs}
     assert by_grains[64].box_length_mm == 1.9 and by_grains[64].shear_mm == pytest.approx(0.06)
-    assert by_grains[256].box_length_mm == pytest.approx(3.8) and by_grains[256].box_width_mm == pytest.approx(3.8)
-    assert by_grains[1024].box_length_mm == pytest.approx(7.6) and by_grains[1024].shear_mm == pytest.approx(0.24)
-    # same grains per plan area: the same sample height
-    assert len({round(s.grains / (s.box_length_mm * s.box_width_mm), 9) for s in by_grains.values()}) == 1
-    path.write_text(path.read_text().replace("grains = [1024, 64, 256]", "grains = [64, 64]"))
+    assert by_grains[512].box_length_mm == pytest.approx(3.8) and by_grains[512].box_width_mm == pytest.approx(3.8)
+    assert by_grains[4096].box_length_mm == pytest.approx(7.6) and by_grains[4096].shear_mm == pytest.approx(0.24)
+    # the same proportions: the sample height grows with the box
+    heights = {n: derive(s, runs[0].shape).estimated_height_m * 1e3 for n, s in by_grains.items()}
+    for n, s in by_grains.items():
+        assert heights[n] / s.box_length_mm == pytest.approx(heights[64] / 1.9)
+    path.write_text(path.read_text().replace("grains = [4096, 64, 512]", "grains = [64, 64]"))
     with pytest.raises(InputError, match=r"\[grid\]\.grains: grain counts must differ"):
         load_campaign(path)
 

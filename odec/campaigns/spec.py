@@ -101,15 +101,16 @@ class Campaign:
         """The ``dimension``-D samples of the grid: (grains, box length mm, box width mm, shear mm or None).
 
         Without a ``[grid] grains`` axis, the ``[box]`` (3D) or ``[box_2d]`` sample alone. With it, each count n
-        keeps the sample's proportions and height: the 3D plan is scaled by sqrt(n / N) in both directions, the
-        quasi-2D length by n / N (N the box's own ``grains``), and a shear distance given for the box scales with
-        its length, so every size is sheared the same fraction of its length.
+        keeps the sample's proportions (length : width : height): the 3D box is scaled by (n / N)^(1/3), the
+        quasi-2D length by (n / N)^(1/2) (N the box's own ``grains``; the height follows from the grains), and a
+        shear distance given for the box scales with its length, so every size is sheared the same fraction of
+        its length.
         """
         box = self.box if dimension == 3 else self.box_2d
         counts = self.grain_counts or (box["grains"],)
         out = []
         for n in counts:
-            scale = (n / box["grains"]) ** (0.5 if dimension == 3 else 1.0)
+            scale = (n / box["grains"]) ** (1.0 / dimension)
             shear = None if box["shear_mm"] is None else box["shear_mm"] * scale
             out.append((n, box["length_mm"] * scale, self.box["width_mm"] * (scale if dimension == 3 else 1.0),
                         shear))

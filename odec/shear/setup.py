@@ -123,6 +123,13 @@ class GrainShape:
         return float(self.radii.min())
 
     @property
+    def longest_extent(self):
+        """Longest dimension of the normalised shape (per unit equivalent diameter): the largest distance between
+        two points of its spheres, max |c_i - c_j| + r_i + r_j (1 for a sphere or disc)."""
+        gaps = np.linalg.norm(self.centres[:, None, :] - self.centres[None, :, :], axis=-1)
+        return float(np.max(gaps + self.radii[:, None] + self.radii[None, :]))
+
+    @property
     def members(self):
         """The distinct grain shapes of an assembly: this one."""
         return (self,)
@@ -199,6 +206,10 @@ class GrainMixture:
     @property
     def bounding_radius(self):
         return max(shape.bounding_radius for shape in self.shapes)
+
+    @property
+    def longest_extent(self):
+        return max(shape.longest_extent for shape in self.shapes)
 
     @property
     def smallest_radius(self):
@@ -389,6 +400,53 @@ def layer_width_m(settings, shape):
     if settings.dimension != 2:
         return settings.box_width_mm * 1e-3
     return LAYER_WIDTH_FACTOR * 2.0 * float(shape.radii.max()) * max(settings.gradation.sizes_mm) * 1e-3
+
+
+# ASTM D3080 (direct shear of soils): specimen width at least 10, and initial thickness at least 6, times the
+# largest particle
+ASTM_D3080_WIDTH_RATIO = 10.0
+ASTM_D3080_THICKNESS_RATIO = 6.0
+
+
+@dataclass(frozen=True)
+class SampleSize:
+    """A sample's size against its largest grain (mm), and ASTM D3080's rule of thumb."""
+
+    largest_grain_mm: float  # longest dimension of a grain of the largest size class
+    width_mm: float  # the box's smaller plan dimension (3D) or its length (quasi-2D)
+    height_mm: float  # estimated consolidated sample height
+
+    @property
+    def width_ratio(self):
+        return self.width_mm / self.largest_grain_mm
+
+    @property
+    def height_ratio(self):
+        return self.height_mm / self.largest_grain_mm
+
+    @property
+    def meets_astm_d3080(self):
+        return self.width_ratio >= ASTM_D3080_WIDTH_RATIO and self.height_ratio >= ASTM_D3080_THICKNESS_RATIO
+
+    def describe(self):
+        """One line: the ratios, and what ASTM D3080 asks when they fall short."""
+        text = (f"sample {self.width_mm:.3g} mm wide and about {self.height_mm:.2g} mm high, "
+                f"{self.width_ratio:.1f} and {self.height_ratio:.1f} times its largest grain "
+                f"({self.largest_grain_mm:.3g} mm long)")
+        if self.meets_astm_d3080:
+            return text + f"; meets ASTM D3080 (at least {ASTM_D3080_WIDTH_RATIO:g} and " \
+                          f"{ASTM_D3080_THICKNESS_RATIO:g} times)"
+        return text + f"; below ASTM D3080's {ASTM_D3080_WIDTH_RATIO:g} and {ASTM_D3080_THICKNESS_RATIO:g} " \
+                      "times: the angle may depend on the sample size (see docs/validation/rev/)"
+
+
+def sample_size(settings, shape):
+    """The :class:`SampleSize` of a test: the box and the estimated sample height against the longest dimension of
+    the largest grains (:attr:`GrainShape.longest_extent` times the largest size class)."""
+    largest = shape.longest_extent * max(settings.gradation.sizes_mm)
+    width = settings.box_length_mm if settings.dimension == 2 else min(settings.box_length_mm, settings.box_width_mm)
+    height = derive(settings, shape).estimated_height_m * 1e3
+    return SampleSize(largest, width, height)
 
 
 def contact_stiffness(settings, shape):
