@@ -147,6 +147,7 @@ def cmd_shear(args):
 
     from .shear.protocols import get_protocol
     from .shear.run import load_shape, run_shear_series
+    from .shear.setup import sample_size
     from .stats import mean_spread
 
     settings = _settings(args)
@@ -164,6 +165,7 @@ def cmd_shear(args):
     print(f"odec shear: {shape.name}, {settings.grains} grains{layer}, protocol {settings.protocol}, sigma "
           f"{args.sigma_kpa} kPa, sheared {settings.shear_mm:g} mm, {assemblies} assembl"
           f"{'y' if assemblies == 1 else 'ies'} -> {args.output}")
+    print(f"odec shear: {sample_size(settings, shape).describe()}")
     angles = []
     for k in range(assemblies):
         out = Path(args.output) if assemblies == 1 else Path(args.output) / f"a{k + 1}"

@@ -92,3 +92,21 @@ def test_gradation_refuses_bad_fractions():
         Gradation.from_sizes([0.3, 0.4], [0.5, float("nan")])
     with pytest.raises(InputError, match="cu"):
         Gradation.from_d50_cu(0.3, 0.5)
+
+
+def test_sample_size_judges_the_box_by_the_longest_grain_not_d50():
+    from odec.shear.run import load_shape
+    from odec.shear.setup import SampleSize, sample_size
+
+    sphere = GrainShape.sphere()
+    assert sphere.longest_extent == pytest.approx(1.0)
+    clump, _ = load_shape("daytona-beach-3d-1")
+    assert 1.4 < clump.longest_extent < 2.0  # an elongated grain: longer than its equivalent diameter
+    settings = ShearSettings(gradation=Gradation.from_d50_cu(0.375, 1.5), box_length_mm=4.0, box_width_mm=4.0)
+    spheres, clumps = sample_size(settings, sphere), sample_size(settings, clump)
+    assert spheres.largest_grain_mm == pytest.approx(max(settings.gradation.sizes_mm))
+    assert clumps.largest_grain_mm == pytest.approx(clump.longest_extent * spheres.largest_grain_mm)
+    assert clumps.width_ratio < spheres.width_ratio < 10 and not spheres.meets_astm_d3080
+    assert "below ASTM D3080" in clumps.describe()
+    assert SampleSize(0.5, 5.0, 3.0).meets_astm_d3080 and not SampleSize(0.5, 5.0, 2.9).meets_astm_d3080
+    assert "meets ASTM D3080" in SampleSize(0.5, 5.0, 3.0).describe()

@@ -11,6 +11,7 @@ import numpy as np
 from ..atomic import save_figure_atomic, write_text_atomic
 from ..shear import analysis
 from ..shear.reference import TABLE_7_1, TABLE_7_2, TABLE_7_3
+from ..shear.setup import ASTM_D3080_THICKNESS_RATIO, ASTM_D3080_WIDTH_RATIO, sample_size
 from .runner import DONE
 from ..figures import plain_text
 
@@ -55,7 +56,12 @@ def angle_table(campaign, states):
               for n, *_ in campaign.samples(d)]
     groups = group_results(campaign, states)
     everything = group_results(campaign, states, accepted_only=False)
+    sizes = {}
+    for state in states:
+        run = state.run
+        sizes.setdefault((run.material, run.dimension, run.grains), sample_size(run.settings, run.shape))
     for material, dimension, grains in wanted:
+        size = sizes.get((material.name, dimension, grains))
         assemblies = groups.get((material.name, dimension, grains), {})
         every = everything.get((material.name, dimension, grains), {})
         rejected = [t for tests in every.values() for t in tests if not t.accepted]
@@ -73,6 +79,10 @@ def angle_table(campaign, states):
             "peak_reached": bool(accepted) and all(t.summary.peak_reached for t in accepted),
             "peaks_not_reached": sum(not t.summary.peak_reached for t in accepted),
             "grains": grains,
+            "largest_grain_mm": size.largest_grain_mm if size else math.nan,
+            "width_per_largest_grain": size.width_ratio if size else math.nan,
+            "height_per_largest_grain": size.height_ratio if size else math.nan,
+            "meets_astm_d3080": bool(size and size.meets_astm_d3080),
             "dz_final_mean_mm": (float(np.mean([t.summary.dz_final_mm for t in accepted])) if accepted
                                  else math.nan),
             "dz_min_mean_mm": (float(np.mean([t.summary.dz_min_mm for t in accepted])) if accepted
@@ -221,11 +231,15 @@ def write_report(campaign, states):
                 _angle(r, "phi_residual"), _fmt(r["phi_peak_pooled_deg"]),
                 _fmt(r["r2_peak_pooled"], 3), _fmt(r["void_ratio_consolidated_mean"], 3),
                 f"{_fmt(r['dz_min_mean_mm'] * 1e3, 0)} / {_fmt(r['dz_final_mean_mm'] * 1e3, 0)}",
-                _fmt(r["dilation_angle_mean_deg"]), r["per_assembly_phi_peak_deg"])
+                _fmt(r["dilation_angle_mean_deg"]), r["per_assembly_phi_peak_deg"],
+                f"{_fmt(r['width_per_largest_grain'])} / {_fmt(r['height_per_largest_grain'])}"
+                + ("" if r["meets_astm_d3080"] else " (below)"))
                for _, r in table.iterrows()]
     header = ("material", "dim", "grains", "tests", "assemblies", f"φ peak (°, mean ± {CONFIDENCE:.0%} CI)", "peaks reached",
               "φ residual (°)", "φ peak, pooled (°)", "R² pooled", "void ratio consolidated",
-              "dz min / final (µm)", "dilation angle (°)", "φ peak per assembly")
+              "dz min / final (µm)", "dilation angle (°)", "φ peak per assembly",
+              f"width / height per largest grain (ASTM D3080: {ASTM_D3080_WIDTH_RATIO:g} / "
+              f"{ASTM_D3080_THICKNESS_RATIO:g})")
     sections.append(("Friction angles", header, summary))
     compare = []
     for material in campaign.materials:
