@@ -128,14 +128,20 @@ def _library_shape(args, settings):
 
     from .library.assembly import draw_assembly
     from .library.commands import open_library
-    from .shear.gradation import Gradation
+    from .shear.gradation import Gradation, gradation_statement
 
     with open_library(args.db, write=False) as library:
+        row = library.sample(args.sample)
+        nominal = (args.d50_mm, args.cu)
         if args.sample_gradation:
-            row = library.sample(args.sample)
             if row["d50_mm"] is None or row["cu"] is None:
                 raise OdecError(f"sample {row['name']!r} has no recorded D50 and Cu; give --d50-mm and --cu")
             settings = replace(settings, gradation=Gradation.from_d50_cu(row["d50_mm"], row["cu"]))
+            nominal = (row["d50_mm"], row["cu"])
+        elif args.sizes_mm:
+            nominal = (settings.gradation.d50_mm, settings.gradation.cu)
+        if settings.seed == args.seed:  # said once, for the first assembly
+            print(f"odec shear: {gradation_statement(row, *nominal)}")
         assembly = draw_assembly(library, args.sample, len(settings.gradation.sizes_mm), dimension=args.dimension,
                                  shapes=args.shapes, seed=settings.seed, coverage=args.coverage)
     print(f"odec shear: {args.sample}: {assembly.note}")

@@ -274,6 +274,7 @@ def test_shear_from_the_library_runs_a_mixed_2d_assembly(tmp_path, capsys):
     assert code == 0
     printed = capsys.readouterr().out
     assert "3 of 3 clumps" in printed and "no size-shape relationship assumed" in printed
+    assert "does not use Daytona Beach's own gradation (D50 0.13 mm, Cu 1.88) but D50 0.375 mm, Cu 1.2" in printed
     (run_dir,) = [p for p in out.iterdir() if p.is_dir()]
     params = json.loads((run_dir / "parameters.json").read_text())
     assert len(params["shape"]["members"]) == 3 and len(params["shape"]["templates"]) == 3 * 5

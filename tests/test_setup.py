@@ -110,3 +110,16 @@ def test_sample_size_judges_the_box_by_the_longest_grain_not_d50():
     assert "below ASTM D3080" in clumps.describe()
     assert SampleSize(0.5, 5.0, 3.0).meets_astm_d3080 and not SampleSize(0.5, 5.0, 2.9).meets_astm_d3080
     assert "meets ASTM D3080" in SampleSize(0.5, 5.0, 3.0).describe()
+
+
+def test_gradation_cu_and_the_plain_statement_on_a_sample_gradation():
+    from odec.shear.gradation import gradation_statement
+
+    assert Gradation.from_d50_cu(0.375, 1.0).cu == 1.0
+    wide, narrow = Gradation.from_d50_cu(0.375, 3.0), Gradation.from_d50_cu(0.375, 1.5)
+    assert wide.cu > narrow.cu > 1.0 and wide.passing_size_mm(0.1) < wide.d50_mm < wide.passing_size_mm(0.6)
+    daytona = {"name": "Daytona Beach", "d50_mm": 0.13, "cu": 1.875}
+    assert gradation_statement(daytona, 0.13, 1.875) == "the test uses Daytona Beach's own gradation (D50 0.13 mm, Cu 1.88)"
+    other = gradation_statement(daytona, 0.375, 1.5)
+    assert "does not use Daytona Beach's own gradation (D50 0.13 mm, Cu 1.88) but D50 0.375 mm, Cu 1.5" in other
+    assert "no recorded gradation" in gradation_statement({"name": "x", "d50_mm": None, "cu": None}, 0.3, 1.2)

@@ -5,7 +5,7 @@ campaign changes the keys of exactly the runs it changes."""
 from dataclasses import dataclass
 
 from ..errors import InputError
-from ..shear.gradation import Gradation
+from ..shear.gradation import Gradation, gradation_statement
 from ..shear.setup import GrainShape, ShearSettings, run_key
 
 
@@ -97,7 +97,11 @@ def _shapes(campaign, material, dimension, seeds, n_classes, library):
             except InputError as error:
                 raise InputError(f"campaign {str(campaign.source)!r}: material {material.name!r}: {error}") from None
             out[seed] = (assembly.shape, None, assembly.note)
-        return out
+        grading = campaign.gradation
+        nominal = ((grading["d50_mm"], grading["cu"]) if "d50_mm" in grading else
+                   (campaign_gradation(campaign).d50_mm, campaign_gradation(campaign).cu))
+        statement = gradation_statement(library().sample(material.sample), *nominal)
+        return {seed: (shape, text, f"{note}; {statement}") for seed, (shape, text, note) in out.items()}
     spec = material.clump_2d if dimension == 2 else material.clump_3d
     shape, text = load_shape(spec, dimension=dimension)
     return {seed: (shape, text, "") for seed in seeds}

@@ -272,6 +272,12 @@ def write_report(campaign, states):
                          + " mm box" + (f", sheared {shear:.3g} mm" if shear else "")
                          for d in (3, 2) if d in campaign.dimensions for n, length, width, shear in campaign.samples(d))
              + " (the dissertation: 800 grains in 4 x 4 mm in 3D, table 7.2; 416 in 12 mm in 2D, table 7.1).")
+    notes = {}
+    for state in states:
+        if state.run.note:
+            notes.setdefault(state.run.material, state.run.note)
+    if notes:
+        intro += " Materials: " + "; ".join(f"{name}: {note}" for name, note in notes.items()) + "."
     md = [f"# Campaign {campaign.name}", "", intro, ""]
     page = [f"<h1>Campaign {html.escape(campaign.name)}</h1>", f"<p>{html.escape(intro).replace('**', '')}</p>"]
     for title, head, rows in sections:

@@ -1,5 +1,6 @@
 """Grain size distributions as discrete size classes with mass fractions."""
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,14 +62,37 @@ class Gradation:
     @property
     def d50_mm(self):
         """Mass-median size by log interpolation of the cumulative curve (mm)."""
+        return self.passing_size_mm(0.5)
+
+    def passing_size_mm(self, fraction):
+        """Size (mm) that ``fraction`` of the mass is finer than, by log interpolation of the cumulative curve
+        through the classes' mid-points (the smallest or largest class beyond them)."""
         sizes = np.asarray(self.sizes_mm)
         order = np.argsort(sizes)
         cumulative = np.cumsum(np.asarray(self.mass_fractions)[order])
-        return float(np.exp(np.interp(0.5, cumulative - 0.5 * np.asarray(self.mass_fractions)[order],
+        return float(np.exp(np.interp(fraction, cumulative - 0.5 * np.asarray(self.mass_fractions)[order],
                                       np.log(sizes[order]))))
+
+    @property
+    def cu(self):
+        """Uniformity coefficient D60 / D10 of the classes (1 for a single size)."""
+        return self.passing_size_mm(0.6) / self.passing_size_mm(0.1)
 
     def number_fractions(self, volume_per_size3):
         """Fractions by number of grains when a grain of size D has volume ``volume_per_size3 * D**3``."""
         sizes = np.asarray(self.sizes_mm)
         counts = np.asarray(self.mass_fractions) / (volume_per_size3 * sizes ** 3)
         return counts / counts.sum()
+
+
+def gradation_statement(sample, d50_mm, cu):
+    """One plain sentence on whether a test of a library ``sample`` (a row with ``name``, ``d50_mm``, ``cu``) uses
+    the sample's own gradation or the one given (median ``d50_mm`` in mm, uniformity ``cu``)."""
+    name, own_d50, own_cu = sample["name"], sample.get("d50_mm"), sample.get("cu")
+    used = f"D50 {d50_mm:.4g} mm, Cu {cu:.3g}"
+    if own_d50 is None or own_cu is None:
+        return f"{name} has no recorded gradation; the test uses {used}"
+    if math.isclose(own_d50, d50_mm, rel_tol=1e-3) and math.isclose(own_cu, cu, rel_tol=1e-3):
+        return f"the test uses {name}'s own gradation ({used})"
+    return (f"the test does not use {name}'s own gradation (D50 {own_d50:.4g} mm, Cu {own_cu:.3g}) but {used}: "
+            f"its clump shapes at those sizes")
