@@ -43,12 +43,12 @@ def campaign_gradation(campaign):
 def _settings(campaign, dimension, sigma, seed, gradation, sample, *, rounded, gap_mm):
     from ..shear.protocols import get_protocol
 
-    box = campaign.box if dimension == 3 else campaign.box_2d
     grains, length_mm, width_mm, shear = sample
     if shear is None:
-        shear = get_protocol(campaign.protocol).shear_for(dimension, rounded)
-        if shear is not None:  # the protocol's distance is for its own box: other sizes shear the same fraction
-            shear *= length_mm / box["length_mm"]
+        protocol = get_protocol(campaign.protocol)
+        shear = protocol.shear_for(dimension, rounded)
+        if shear is not None:  # the protocol's distance is for its own box: other boxes shear the same fraction
+            shear *= length_mm / protocol.settings_for(dimension).get("box_length_mm", length_mm)
     try:
         return ShearSettings(
             sigma_kpa=float(sigma), grains=grains, seed=int(seed), gradation=gradation,
