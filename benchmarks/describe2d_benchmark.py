@@ -28,9 +28,9 @@ DATA = REPO.parent / "shared" / "data" / "vcctl-ma106a-fine"
 
 from odec.descriptors import fourier, shape2d  # noqa: E402
 from odec.descriptors.describe import describe_grain2d  # noqa: E402
-from odec.descriptors.outline import trace_outline  # noqa: E402
+from odec.geometry.outline import trace_outline  # noqa: E402
 from odec.grains.grain2d import grain_from_mask  # noqa: E402
-from odec.grains.harmonics import read_anm, voxelize_sh  # noqa: E402
+from odec.geometry.harmonics import read_anm, voxelize_sh  # noqa: E402
 
 TARGET_PER_SECOND = 200
 

@@ -27,7 +27,7 @@ DATA = REPO.parent / "shared" / "data" / "vcctl-ma106a-fine"
 
 from odec.descriptors import shape3d  # noqa: E402
 from odec.descriptors.describe3d import describe_grain3d  # noqa: E402
-from odec.descriptors.spherical import fit_harmonics, to_spherical  # noqa: E402
+from odec.geometry.spherical import fit_harmonics, to_spherical  # noqa: E402
 from odec.grains.grain3d import grain_from_sh  # noqa: E402
 
 TARGET_PER_SECOND = 2.0

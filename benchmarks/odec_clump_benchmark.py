@@ -28,7 +28,7 @@ DATA = REPO.parent / "shared" / "data" / "vcctl-ma106a-fine"
 
 from odec.clumps.coverage import odec_clump  # noqa: E402
 from odec.clumps.report import clump_quality  # noqa: E402
-from odec.grains.harmonics import read_anm, voxelize_sh  # noqa: E402
+from odec.geometry.harmonics import read_anm, voxelize_sh  # noqa: E402
 
 TARGETS = (0.90, 0.95, 0.98)
 TABLE_6_1 = {0.98: "9-14", 0.95: "4-8", 0.90: "3-6", 0.85: "2-4"}  # discs, Daytona Beach (2D)
@@ -97,7 +97,7 @@ def memory_child(voxels_across):
     code = f"""
 import resource, sys, time
 sys.path.insert(0, {str(REPO)!r})
-from odec.grains.harmonics import read_anm, voxelize_sh
+from odec.geometry.harmonics import read_anm, voxelize_sh
 from odec.clumps.coverage import odec_clump
 mask, _ = voxelize_sh(read_anm({str(sorted(DATA.glob('*.dat'))[0])!r}), voxels_across={voxels_across})
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss

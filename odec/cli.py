@@ -127,7 +127,7 @@ def _library_shape(args, settings):
     from dataclasses import replace
 
     from .library.assembly import draw_assembly
-    from .library.commands import open_library
+    from .library.store import open_library
     from .shear.gradation import Gradation, gradation_statement
 
     with open_library(args.db, write=False) as library:
@@ -425,7 +425,7 @@ def cmd_render(args):
 
 
 def cmd_virtual_sand(args):
-    from .grains.harmonics import read_anm
+    from .geometry.harmonics import read_anm
     from .grains.virtual import ShapeModel, virtual_grains, write_virtual_grains
 
     sets = [read_anm(path) for path in args.sources]

@@ -6,7 +6,7 @@ from skimage import draw
 
 from odec.descriptors import fourier, shape2d
 from odec.descriptors.describe import COLUMNS_2D, describe_grain2d
-from odec.descriptors.outline import polygon_area, polygon_perimeter, trace_outline
+from odec.geometry.outline import polygon_area, polygon_perimeter, trace_outline
 from odec.errors import InputError
 from odec.grains.grain2d import grain_from_mask, grain_from_outline
 

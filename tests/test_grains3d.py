@@ -1,7 +1,6 @@
 """3D grains: loaders, descriptors against shapes with known answers, spherical harmonics, virtual sand (issue 4)."""
 
 import functools
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -12,12 +11,12 @@ import trimesh
 from odec.cli import main
 from odec.descriptors import shape3d
 from odec.descriptors.describe3d import COLUMNS_3D, describe_grain3d
-from odec.descriptors.spherical import fit_harmonics, reconstruction_mesh
+from odec.geometry.spherical import fit_harmonics, reconstruction_mesh
 from odec.errors import InputError
 from odec.examples import example_grain_names, example_grain_path
 from odec.grains.grain3d import (grain_from_mesh, grain_from_sh, grain_from_voxels, grains_from_ct, read_ct_stack,
                                  segment_volume, voxelize_mesh)
-from odec.grains.harmonics import format_anm, read_anm, sh_radius
+from odec.geometry.harmonics import format_anm, read_anm, sh_radius
 
 def vcctl_files():
     """The real VCCTL grains shipped with odec (odec/examples)."""

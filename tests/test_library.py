@@ -10,7 +10,6 @@ import sqlite3
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import imageio.v3 as iio
 import numpy as np
@@ -374,7 +373,7 @@ def test_static_site_loads_in_headless_chromium(tmp_path, library):
 def test_reading_a_library_still_being_seeded_waits_for_its_builtin_data(tmp_path):
     # a library whose schema is committed but whose built-in data is not yet (another process is seeding it, as when
     # two campaigns start at once on a fresh machine): a reader must not open it read-only and miss the samples
-    from odec.library.commands import open_library
+    from odec.library.store import open_library
 
     db = tmp_path / "library.sqlite"
     ShapeLibrary(db).close()

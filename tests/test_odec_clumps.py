@@ -2,7 +2,6 @@
 
 import functools
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +10,8 @@ from scipy import ndimage
 from odec.cli import main
 from odec.clumps.coverage import odec_clump
 from odec.clumps.report import clump_report
-from odec.clumps.skeleton import das_skeleton, inscribed_radius, library_skeleton, maximal_ball_centres
+from odec.clumps.skeleton import das_skeleton, library_skeleton, maximal_ball_centres
+from odec.geometry.distance import inscribed_radius
 from odec.errors import InputError
 from odec.examples import example_grain_path
 
@@ -31,7 +31,7 @@ def real_grain(number, voxels_across):
 
 @functools.lru_cache(maxsize=None)
 def _voxelised(number, voxels_across):
-    from odec.grains.harmonics import read_anm, voxelize_sh
+    from odec.geometry.harmonics import read_anm, voxelize_sh
 
     return voxelize_sh(read_anm(VCCTL / f"MA106A-1-fine-anm-{number:05d}.dat"), voxels_across=voxels_across)
 

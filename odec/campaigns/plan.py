@@ -115,7 +115,7 @@ def plan_campaign(campaign):
 
     def library():
         if "lib" not in opened:
-            from ..library.commands import open_library
+            from ..library.store import open_library
 
             opened["lib"] = open_library(campaign.library and str(campaign.base / campaign.library), write=False)
         return opened["lib"]

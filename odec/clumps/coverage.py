@@ -20,7 +20,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..validation import positive_integer
-from .skeleton import check_grain_mask, inscribed_radius, library_skeleton, maximal_ball_centres
+from ..geometry.distance import check_grain_mask, inscribed_radius
+from .skeleton import library_skeleton, maximal_ball_centres
 
 
 @dataclass

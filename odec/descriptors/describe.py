@@ -6,7 +6,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import fourier, shape2d
-from .outline import oriented, polygon_area, polygon_centroid, polygon_perimeter, trace_outline
+from ..geometry.outline import oriented, polygon_area, polygon_centroid, polygon_perimeter, trace_outline
 
 #: Columns of a 2D descriptor row, with units; the README's table of descriptors lists the same.
 COLUMNS_2D = {

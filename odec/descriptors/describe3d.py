@@ -6,8 +6,9 @@ import numpy as np
 
 from ..errors import InputError
 from . import shape2d, shape3d
-from .outline import oriented, polygon_centroid, resample_closed, trace_outline
-from .spherical import fit_harmonics
+from ..geometry.outline import (oriented, polygon_centroid, polygon_perimeter, polygon_second_moments,
+                                resample_closed, trace_outline)
+from ..geometry.spherical import fit_harmonics
 
 #: Degree of the spherical-harmonic expansion unless asked otherwise.
 SH_DEGREE = 20
@@ -69,7 +70,6 @@ def rao_angularity(outline, *, sides=24):
     equal arc-length sides; at each vertex the change of interior angle from the previous vertex is binned in
     10-degree steps and summed. The view's angularity is the outline's sum less the ellipse's (form removed).
     """
-    from .outline import polygon_second_moments
 
     def angle_changes(points):
         far = int(np.argmax(np.hypot(*(points - polygon_centroid(points)).T)))
@@ -93,7 +93,6 @@ def rao_angularity(outline, *, sides=24):
 
 def _view_descriptors(silhouette, h):
     """The 2D descriptors equations 2.12 and 2.14 weight, of one principal view (a silhouette mask)."""
-    from .outline import polygon_perimeter
 
     mask = np.pad(silhouette, 2)
     outline = trace_outline(mask)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from .outline import oriented, polygon_centroid, resample_closed
+from ..geometry.outline import oriented, polygon_centroid, resample_closed
 
 SIGNATURE_SAMPLES = 256
 

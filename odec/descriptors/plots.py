@@ -11,6 +11,7 @@ import numpy as np  # noqa: E402
 
 from ..atomic import save_figure_atomic  # noqa: E402
 from ..figures import plain_log_ticks, plain_text
+from ..geometry.spherical import reconstruction_mesh
 
 
 @plain_text
@@ -99,7 +100,6 @@ def _draw_mesh(ax, vertices, faces, colour, title):
 def render_grain(description, grain, path, *, reconstruction=True):
     """PNG of a described 3D grain: its surface (marching cubes) and, when it is star-shaped, its spherical-harmonic
     reconstruction, side by side, both in mm."""
-    from .spherical import reconstruction_mesh
 
     from .shape3d import surface_mesh
 

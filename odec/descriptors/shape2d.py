@@ -6,8 +6,9 @@ Every function is pure: arrays in, numbers out. Lengths are in pixels; :mod:`ode
 import numpy as np
 from scipy import ndimage
 
-from .outline import (convex_hull, oriented, polygon_area, polygon_centroid, polygon_perimeter,
-                      polygon_second_moments, resample_closed)
+from ..geometry.distance import raw_distance, snap_to_lattice
+from ..geometry.outline import (convex_hull, oriented, polygon_area, polygon_centroid, polygon_perimeter,
+                                polygon_second_moments, resample_closed)
 
 #: Sides of the equivalent polygon of the shape and angularity factors; divisible by 3 and 4, so that regular
 #: triangles and squares are represented exactly when the polygon starts at a corner.
@@ -151,7 +152,6 @@ def angularity_factor(outline, *, sides=EQUIVALENT_POLYGON_SIDES):
 def inscribed_circle_radius(mask):
     """Radius (pixels) of the largest circle inside the mask: the largest distance to a background pixel centre,
     less half a pixel (the boundary lies half-way between pixel centres)."""
-    from ..clumps.skeleton import raw_distance, snap_to_lattice
 
     largest = snap_to_lattice(raw_distance(np.pad(mask, 1)).max())  # snap only the maximum: this is a hot path
     return float(largest - 0.5)

@@ -14,6 +14,7 @@ from scipy import ndimage
 from ..errors import InputError
 from ..validation import positive_integer
 from .masks import SkippedGrain, binary_mask, crop_padded, grid_step
+from ..geometry.outline import rasterize_polygon
 
 #: Fewer pixels than this cannot carry a 256-sample radius signature or a perimeter worth the name.
 MIN_GRAIN_PIXELS = 30
@@ -160,7 +161,6 @@ def grain_from_outline(x_mm, y_mm, pixel_size_mm, *, source="", label=1):
     The outline is kept exact for the outline descriptors; it is also rasterised at ``pixel_size_mm`` for the
     area-based ones (inscribed circle, erosion-dilation texture).
     """
-    from ..descriptors.outline import rasterize_polygon
 
     name = f"outline {source!r}" if source else "outline"
     h = pixel_size(pixel_size_mm, name)

@@ -15,6 +15,8 @@ from scipy import ndimage
 from ..errors import InputError
 from ..validation import positive_integer, positive_number
 from .masks import SkippedGrain, binary_mask, crop_padded, grid_step, numeric_array
+from ..geometry.distance import inscribed_radius
+from ..geometry.harmonics import read_anm, voxelize_sh
 
 #: Fewer voxels than this cannot carry a surface, principal axes or a spherical-harmonic fit worth the name.
 MIN_GRAIN_VOXELS = 100
@@ -215,7 +217,6 @@ def _watershed_split(foreground, labels, depth):
     from skimage.morphology import h_maxima
     from skimage.segmentation import watershed
 
-    from ..clumps.skeleton import inscribed_radius
 
     distance = inscribed_radius(foreground)
     peaks = h_maxima(distance, depth).astype(bool)
@@ -341,7 +342,6 @@ def grain_from_mesh(mesh_or_path, *, voxel_size_mm=None, voxels_across=100, unit
 def grain_from_sh(path_or_coefficients, *, voxels_across=100, size_mm=None, source=None):
     """Voxelise a spherical-harmonic grain (VCCTL ``n m Re Im`` file or coefficients), ``voxels_across`` voxels
     across its equivalent diameter, in file units or rescaled to an equivalent diameter of ``size_mm``."""
-    from .harmonics import read_anm, voxelize_sh
 
     if isinstance(path_or_coefficients, dict):
         coefficients, name = path_or_coefficients, source or "coefficients"

@@ -13,6 +13,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..validation import positive_integer
+from ..geometry.harmonics import format_anm, sh_radius, voxelize_sh
+from ..geometry.spherical import fit_function, reconstruction_mesh, to_spherical
 
 
 def degree_spectrum(coefficients, degree=None):
@@ -40,7 +42,6 @@ def _parts(value, key):
 def _directions():
     import trimesh
 
-    from ..descriptors.spherical import to_spherical
 
     directions = np.asarray(trimesh.creation.icosphere(subdivisions=5).vertices)  # 10242, nearly uniform
     _, theta, phi = to_spherical(directions)
@@ -50,8 +51,6 @@ def _directions():
 def principal_frame_log_coefficients(coefficients, degree):
     """Expansion of ln r of the grain turned so that its principal axes of inertia (longest first) lie along
     x, y, z about the expansion centre (which keeps the surface star-shaped about it)."""
-    from ..descriptors.spherical import fit_function, to_spherical
-    from .harmonics import sh_radius
 
     directions, theta, phi = _directions()
     r = sh_radius(coefficients, theta, phi)
@@ -109,8 +108,6 @@ class ShapeModel:
 
     def draw(self, rng):
         """One random grain: its r expansion (coefficient dict, degree ``self.degree``)."""
-        from ..descriptors.spherical import fit_function
-        from .harmonics import sh_radius
 
         log_coefficients = {(0, 0): complex(rng.choice(self.log_mean_radius))}
         parts = iter(rng.multivariate_normal(*self.form, check_valid="ignore"))
@@ -143,8 +140,6 @@ def write_virtual_grains(grains, out_dir, *, voxels_across=64, size_mm=None, pre
     import trimesh
 
     from ..atomic import write_text_atomic
-    from ..descriptors.spherical import reconstruction_mesh
-    from .harmonics import format_anm, voxelize_sh
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

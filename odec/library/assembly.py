@@ -37,7 +37,7 @@ def slug(text):
 
 def grain_shape(row, name):
     """A library clump row -> a normalised :class:`odec.shear.setup.GrainShape`."""
-    from ..shear.setup import GrainShape
+    from ..clumps.shapes import GrainShape
 
     spheres = row["spheres"]
     return GrainShape(name, spheres[:, :3].copy(), spheres[:, 3].copy(), row["inertia_unit"], False,
@@ -72,7 +72,7 @@ def draw_assembly(library, sample, n_classes, *, dimension=3, shapes=8, seed=1, 
 
     Returns an :class:`Assembly`. ``coverage`` keeps only clumps made for that coverage target.
     """
-    from ..shear.setup import GrainMixture
+    from ..clumps.shapes import GrainMixture
 
     sample_row = library.sample(sample)
     shapes = positive_integer("shapes per assembly", shapes)

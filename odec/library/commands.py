@@ -1,49 +1,9 @@
 """``odec library ...``: the shape library from the command line (thin wrappers of the library modules)."""
 
-import os
-import sqlite3
 import sys
 from pathlib import Path
 
-from ..errors import InputError
-
-
-def open_library(path, *, write):
-    """Open the library at ``path`` (default: :func:`odec.library.store.default_library_path`).
-
-    Reading never needs write access: an existing file is opened read-only; a missing one is created with the
-    built-in data when its folder is writable, and otherwise the built-in data is served from memory.
-    """
-    from .store import BUILTIN_DATA_VERSION, SCHEMA_VERSION, ShapeLibrary, default_library_path
-
-    target = Path(path) if path else default_library_path()
-    if write:
-        return ShapeLibrary(target)
-    if target.exists():
-        if _is_ready(target, SCHEMA_VERSION, BUILTIN_DATA_VERSION) or not os.access(target, os.W_OK):
-            return ShapeLibrary(target, readonly=True)
-        # an older schema is migrated, and a library another process is still creating and seeding is waited
-        # for (the seeding holds the write lock): both need write access
-        return ShapeLibrary(target)
-    try:
-        return ShapeLibrary(target)
-    except (InputError, OSError):
-        return ShapeLibrary(":memory:")
-
-
-def _is_ready(path, schema_version, builtin_data_version):
-    """True when the library at ``path`` has the current schema and its built-in data is fully seeded."""
-    try:
-        db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-        try:
-            if int(db.execute("PRAGMA user_version").fetchone()[0]) < schema_version:
-                return False
-            meta = dict(db.execute("SELECT key, value FROM meta").fetchall())
-            return meta.get("builtin_data") == builtin_data_version and "reseeding" not in meta
-        finally:
-            db.close()
-    except sqlite3.DatabaseError as error:
-        raise InputError(f"{str(path)!r} is not an odec shape library ({error})") from None
+from .store import open_library
 
 
 def cmd_list(args):

@@ -152,7 +152,7 @@ def analyse_grain(grain, dimension, settings):
     in 2D), centre of mass at the origin, with the union's exact inertia per unit density.
     """
     from ..clumps.coverage import odec_clump
-    from ..shear.setup import GrainShape
+    from ..clumps.shapes import GrainShape
 
     h = grain.pixel_size_mm if dimension == 2 else grain.voxel_size_mm
     if dimension == 2:

@@ -22,7 +22,7 @@ def clump_row(shape, *, sample, method, settings, settings_sha256, coverage_targ
 @functools.lru_cache(maxsize=1)
 def builtin_rows():
     """{"samples": [...], "aliases": {...}, "facts": [...], "clumps": [...]} for :meth:`ShapeLibrary._seed_builtin`."""
-    from ..shear.setup import GrainShape
+    from ..clumps.shapes import GrainShape
 
     facts = builtin_facts()
     sizes = {f.sample: int(f.value) for f in facts if f.quantity == "sample_size" and f.source == "table 5.2"}
