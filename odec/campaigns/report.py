@@ -268,7 +268,7 @@ def write_report(campaign, states):
              + (" 2D stresses are force per unit length over the layer's width." if 2 in campaign.dimensions else "")
              + " A test enters an envelope only when its consolidation met its criteria and its normal stress held "
              "within 2 % of the target; '≥' marks an angle whose tests did not all reach a peak. Samples: "
-             + "; ".join(f"{d}D {n} grains in a {length:g}" + (f" x {width:g}" if d == 3 else "")
+             + "; ".join(f"{d}D {n} grains in a {length:.3g}" + (f" x {width:.3g}" if d == 3 else "")
                          + " mm box" + (f", sheared {shear:.3g} mm" if shear else "")
                          for d in (3, 2) if d in campaign.dimensions for n, length, width, shear in campaign.samples(d))
              + " (the dissertation: 800 grains in 4 x 4 mm in 3D, table 7.2; 416 in 12 mm in 2D, table 7.1).")
