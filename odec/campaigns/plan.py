@@ -1,6 +1,6 @@
-"""From a campaign to its runs: one per material, dimension, normal stress and assembly, each keyed by a hash of its
-canonical parameters (every setting and the grain shapes' spheres; floats written by ``repr``), so editing the
-campaign changes the keys of exactly the runs it changes."""
+"""From a campaign to its runs: one per material, dimension, sample size, normal stress and assembly, each keyed by a
+hash of its settings and of every file LIGGGHTS reads (:func:`odec.shear.setup.run_key`), so editing the campaign
+changes the keys of exactly the runs it changes."""
 
 from dataclasses import dataclass
 
