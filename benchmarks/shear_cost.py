@@ -11,7 +11,9 @@ the same height, time step and shear speed), at 200 kPa, sheared 0.3 mm. Printed
 - the reduced test's tau / sigma at its maximum, for orientation only: angles are compared on the committed
   validation campaigns (docs/validation/), three assemblies each, not on one reduced test.
 
-A lever that loses grains or fails is reported as such. Two tests run at once (``--workers``), as a campaign does.
+A lever that loses grains or fails is reported as such; a finished test whose normal stress strayed is shown with
+its cost and marked rejected. Two tests run at once (``--workers``), as a campaign does. ``previous`` and ``current``
+are the same settings while the protocol is unchanged: their difference is the machine's noise.
 
     .venv/bin/python benchmarks/shear_cost.py [--grains 200 --box-mm 2 --shear-mm 0.3 --levers base walls-10x]
 """
@@ -63,12 +65,13 @@ def run_lever(name, out, args):
     proc = subprocess.run(command, capture_output=True, text=True)
     wall = time.monotonic() - started
     run_dirs = [p for p in (out / name).iterdir() if p.is_dir()] if (out / name).is_dir() else []
-    if proc.returncode != 0 or len(run_dirs) != 1:
-        reason = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+    record = json.loads((run_dirs[0] / "run.json").read_text()) if len(run_dirs) == 1 else {}
+    reason = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+    if "results" not in record:  # the run itself failed (lost atoms, an error): no cost to compare
         return {"lever": name, "failed": reason[:200], "wall_s": wall}
     run_dir = run_dirs[0]
     params = json.loads((run_dir / "parameters.json").read_text())
-    results = json.loads((run_dir / "run.json").read_text())["results"]
+    results = record["results"]
     costs = parse_stage_costs(run_dir / "log.liggghts").set_index("stage")
     shear = costs.loc["shear"]
     preparation_s = float(costs["seconds"].sum() - shear["seconds"])
@@ -83,6 +86,8 @@ def run_lever(name, out, args):
         "full_test_estimate_s": preparation_s * scale + full_shear_s,
         "tau_over_sigma": results["tau_peak_kpa"] / results["sigma_measured_kpa"],
         "peak_kind": results["peak_kind"],
+        # a finished test that may not enter an envelope (its normal stress strayed, say) still shows its cost
+        "note": "" if proc.returncode == 0 else "rejected: " + reason.split(": ")[-1][:80],
     }
 
 
@@ -114,7 +119,7 @@ def main():
         speedup = base["full_test_estimate_s"] / row["full_test_estimate_s"]
         print(f"{row['lever']:<20} {row['dt_s']:9.3g} {row['steps_per_mm']:9.0f} {row['subsphere_steps_per_s']:9.3g} "
               f"{row['preparation_s']:7.1f} {row['shear_s']:8.1f} {row['full_test_estimate_s']:11.0f} "
-              f"{speedup:8.2f} {row['tau_over_sigma']:9.3f}")
+              f"{speedup:8.2f} {row['tau_over_sigma']:9.3f}  {row['note']}")
     print()
     for name in args.levers:
         print(f"  {name}: {LEVERS[name][0]}")
