@@ -291,6 +291,10 @@ def test_report_lists_angles_spread_and_dissertation_tables(tmp_path):
     assert 5 < row.phi_peak_mean_deg < 60
     assert "Dissertation table 7.2" in report and "25.0 - 26.6" in report and "118.04" in report
     assert "Rounded particles" in report
+    # a 64-grain sample in 1.9 mm is far below ASTM D3080's rule, and two assemblies are too few for an interval
+    caveats = report.split("## What is and is not converged")[1].split("## ")[0]
+    assert "below ASTM D3080's 10 and 6" in caveats and "spheres 3D, 64 grains" in caveats
+    assert not angles["meets_astm_d3080"].any() and angles["width_per_largest_grain"].iloc[0] < 10
     html = (out / "report" / "report.html").read_text()
     for png in ("envelopes.png", "curves-spheres-3d.png"):
         assert (out / "report" / png).stat().st_size > 1000 and png in html

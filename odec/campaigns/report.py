@@ -211,6 +211,33 @@ def _sample_picture(stem, assemblies, out):
     return write_bytes_atomic(out / f"sample-{stem}.png", (test.run_dir / "sample.png").read_bytes())
 
 
+def convergence_notes(campaign, table):
+    """Plain sentences on what a campaign's angles can and cannot claim: samples below ASTM D3080's size rule,
+    peaks not reached, rejected tests, and too few assemblies for an interval."""
+    notes = []
+    for _, r in table.iterrows():
+        group = f"{r['material']} {r['dimension']}D, {r['grains']} grains"
+        if not r["meets_astm_d3080"] and math.isfinite(r["width_per_largest_grain"]):
+            notes.append(f"{group}: the sample is {r['width_per_largest_grain']:.1f} and "
+                         f"{r['height_per_largest_grain']:.1f} times its largest grain across and high, below ASTM "
+                         f"D3080's {ASTM_D3080_WIDTH_RATIO:g} and {ASTM_D3080_THICKNESS_RATIO:g}; a sample this small "
+                         "can bias the angle (odec's sample-size study, docs/validation/rev/, finds the spheres' "
+                         "angle falling as the sample grows)")
+        if r["peaks_not_reached"]:
+            notes.append(f"{group}: {r['peaks_not_reached']} of {r['tests']} tests were still rising when they "
+                         "stopped, so the angle is a lower bound (≥)")
+        if r["tests_rejected"]:
+            notes.append(f"{group}: {r['tests_rejected']} tests left out of the envelopes (below)")
+        if r["tests"] < r["tests_planned"]:
+            notes.append(f"{group}: {r['tests']} of {r['tests_planned']} tests done")
+    if campaign.assemblies < 3:
+        notes.append(f"{campaign.assemblies} assembl{'y' if campaign.assemblies == 1 else 'ies'} per material: the "
+                     "scatter between assemblies is not measured, so no angle has an interval (odec's committed "
+                     "validation, docs/validation/, uses three)")
+    return notes or ["every sample meets ASTM D3080's size rule, every test reached its peak and entered its "
+                     "envelope, with three or more assemblies"]
+
+
 def write_report(campaign, states):
     """Write ``report.md``, ``report.html``, ``angles.csv`` and the plots into ``OUT/report/``; return the paths."""
     import io
@@ -280,6 +307,10 @@ def write_report(campaign, states):
         intro += " Materials: " + "; ".join(f"{name}: {note}" for name, note in notes.items()) + "."
     md = [f"# Campaign {campaign.name}", "", intro, ""]
     page = [f"<h1>Campaign {html.escape(campaign.name)}</h1>", f"<p>{html.escape(intro).replace('**', '')}</p>"]
+    caveats = convergence_notes(campaign, table)
+    md += ["## What is and is not converged", ""] + [f"- {line}" for line in caveats] + [""]
+    page += ["<h2>What is and is not converged</h2><ul>"] + [f"<li>{html.escape(line)}</li>" for line in caveats] \
+        + ["</ul>"]
     for title, head, rows in sections:
         md += [f"## {title}", "", _markdown_table(head, rows), ""]
         page.append(f"<h2>{html.escape(title)}</h2><table><tr>" + "".join(f"<th>{html.escape(str(h))}</th>"
