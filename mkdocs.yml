@@ -1,0 +1,35 @@
+# odec's manual: `mkdocs build --strict` turns docs/ into a static site (site/), and fails on a broken link between
+# pages (tests/test_docs.py runs it).
+site_name: odec
+site_description: Real sand-grain shapes as overlapping discrete-element clumps, tested in LIGGGHTS
+docs_dir: docs
+site_dir: site
+strict: true
+theme: readthedocs
+use_directory_urls: false
+validation:
+  links:
+    not_found: warn
+    absolute_links: warn
+    unrecognized_links: warn
+    anchors: warn
+# the campaign reports' HTML twins of report.md stay files of the repository, not pages of the site
+exclude_docs: |
+  validation/**/report.html
+nav:
+  - Grains and descriptors: grains.md
+  - ODEC clumps: clumps.md
+  - Shape library: library.md
+  - Direct shear (3D): shear.md
+  - Quasi-2D shear: quasi2d.md
+  - Shear protocols: protocols.md
+  - Campaigns: campaigns.md
+  - Performance: performance.md
+  - Design: design.md
+  - Python API: api.md
+  - Validation:
+      - Overview: validation/README.md
+      - Table 7.2 (3D): validation/table7_2/README.md
+      - Table 7.1 (2D): validation/table7_1/README.md
+      - Sample size: validation/rev/README.md
+      - Sensitivity: validation/sensitivity/README.md
