@@ -3,6 +3,7 @@ SIGKILL at random moments, a killed LIGGGHTS, two campaign processes at once, st
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -361,6 +362,11 @@ def test_a_grains_axis_scales_the_box_at_the_same_proportions_and_shear_fraction
     path.write_text(path.read_text().replace("grains = [4096, 64, 512]", "grains = [64, 64]"))
     with pytest.raises(InputError, match=r"\[grid\]\.grains: grain counts must differ"):
         load_campaign(path)
+    for bad, message in (("[64, 2.5]", "item 2 must be a whole number"), ("[64, -3]", "item 2 must be > 1"),
+                         ("[64, 10000000]", "at most 1000000"), ("'many'", "must be")):
+        path.write_text(re.sub(r"grains = \[.*\]|grains = '.*'", f"grains = {bad}", path.read_text(), count=1))
+        with pytest.raises(InputError, match=r"\[grid\]\.grains: .*" + re.escape(message)):
+            load_campaign(path)
 
 
 @pytest.mark.liggghts

@@ -301,6 +301,8 @@ def campaign_from_dict(data, source, *, output=None, text=""):
     grain_counts = grid.numbers("grains", low=1, kind=int) or ()
     if len(set(grain_counts)) != len(grain_counts):
         grid.fail(f"grain counts must differ: {list(grain_counts)}", "grains")
+    if any(n > 1_000_000 for n in grain_counts):
+        grid.fail(f"grain counts must be at most 1000000, got {max(grain_counts)}", "grains")
     for m in materials:
         if not set(m.dimensions()) & set(dims):
             top.fail(f"material {m.name!r} runs in {list(m.dimensions())}D only, the grid asks for {list(dims)}D")
