@@ -79,7 +79,7 @@ def common_gap_mm(campaign, dimension, shapes, gradation):
     return min(default_gap_mm(probe, shape) for shape in shapes)
 
 
-def _shapes(campaign, material, dimension, seeds, n_classes, library):
+def _shapes(campaign, material, dimension, seeds, gradation, library):
     """{seed: (shape, source clump text, note)} of one material in one dimension."""
     from ..shear.run import load_shape
 
@@ -92,14 +92,13 @@ def _shapes(campaign, material, dimension, seeds, n_classes, library):
         out = {}
         for seed in seeds:
             try:
-                assembly = draw_assembly(library(), material.sample, n_classes, dimension=dimension,
+                assembly = draw_assembly(library(), material.sample, len(gradation.sizes_mm), dimension=dimension,
                                          shapes=material.shapes, seed=seed, coverage=material.coverage)
             except InputError as error:
                 raise InputError(f"campaign {str(campaign.source)!r}: material {material.name!r}: {error}") from None
             out[seed] = (assembly.shape, None, assembly.note)
         grading = campaign.gradation
-        nominal = ((grading["d50_mm"], grading["cu"]) if "d50_mm" in grading else
-                   (campaign_gradation(campaign).d50_mm, campaign_gradation(campaign).cu))
+        nominal = ((grading["d50_mm"], grading["cu"]) if "d50_mm" in grading else (gradation.d50_mm, gradation.cu))
         statement = gradation_statement(library().sample(material.sample), *nominal)
         return {seed: (shape, text, f"{note}; {statement}") for seed, (shape, text, note) in out.items()}
     spec = material.clump_2d if dimension == 2 else material.clump_3d
@@ -127,7 +126,7 @@ def plan_campaign(campaign):
             for dimension in campaign.dimensions:
                 if dimension in material.dimensions():
                     material_shapes[material.name, dimension] = _shapes(
-                        campaign, material, dimension, seeds, len(gradation.sizes_mm), library)
+                        campaign, material, dimension, seeds, gradation, library)
         gaps = {dimension: common_gap_mm(campaign, dimension, [shape for (_, d), by_seed in material_shapes.items()
                                                                if d == dimension
                                                                for shape, _, _ in by_seed.values()], gradation)

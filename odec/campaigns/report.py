@@ -59,7 +59,9 @@ def angle_table(campaign, states):
     sizes = {}
     for state in states:
         run = state.run
-        sizes.setdefault((run.material, run.dimension, run.grains), sample_size(run.settings, run.shape))
+        group = (run.material, run.dimension, run.grains)
+        if group not in sizes:  # one sample per group: its size, not every run's
+            sizes[group] = sample_size(run.settings, run.shape)
     for material, dimension, grains in wanted:
         size = sizes.get((material.name, dimension, grains))
         assemblies = groups.get((material.name, dimension, grains), {})
@@ -123,7 +125,7 @@ def _markdown_table(header, rows):
 
 
 @plain_text
-def _plots(campaign, states, out):
+def _plots(campaign, states, table, out):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -147,7 +149,7 @@ def _plots(campaign, states, out):
     for (material, dimension, grains), assemblies in sorted(groups.items()):
         paths.append(_sample_picture(_stem(campaign, material, dimension, grains), assemblies, out))
     if len(campaign.grain_counts) > 1:
-        paths.append(_size_plot(campaign, states, out))
+        paths.append(_size_plot(campaign, table, out))
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     top = 0.0
     for n, ((material, dimension, grains), assemblies) in enumerate(sorted(groups.items())):
@@ -176,12 +178,11 @@ def _stem(campaign, material, dimension, grains):
 
 
 @plain_text
-def _size_plot(campaign, states, out):
-    """phi peak (mean and 95 % interval over assemblies) against the number of grains, per material and
-    dimension."""
+def _size_plot(campaign, table, out):
+    """phi peak (mean and 95 % interval over assemblies, from :func:`angle_table`'s ``table``) against the number
+    of grains, per material and dimension."""
     import matplotlib.pyplot as plt
 
-    table = angle_table(campaign, states)
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for n, ((material, dimension), rows) in enumerate(table.groupby(["material", "dimension"], sort=True)):
         rows = rows[np.isfinite(rows["phi_peak_mean_deg"])].sort_values("grains")
@@ -248,7 +249,7 @@ def write_report(campaign, states):
     buffer = io.StringIO()
     table.to_csv(buffer, index=False)
     paths = [write_text_atomic(out / "angles.csv", buffer.getvalue())]
-    pictures = _plots(campaign, states, out)
+    pictures = _plots(campaign, states, table, out)
     done = sum(s.status == DONE for s in states)
     sections = []  # (title, markdown body, html body)
     summary = [(r["material"], f"{r['dimension']}D", r["grains"], f"{r['tests']}/{r['tests_planned']}"

@@ -99,9 +99,6 @@ class GrainShape:
         """(shapes, size classes) mass share of each shape within each size class."""
         return np.ones((1, n_classes))
 
-    def fingerprint(self):
-        return {"shape": self.name, "spheres": np.round(np.c_[self.centres, self.radii], 12).tolist()}
-
 
 @dataclass(frozen=True)
 class GrainMixture:
@@ -175,7 +172,3 @@ class GrainMixture:
     @property
     def smallest_radius(self):
         return min(shape.smallest_radius for shape in self.shapes)
-
-    def fingerprint(self):
-        return {"mixture": self.name, "shapes": [shape.fingerprint() for shape in self.shapes],
-                "class_shares": np.round(np.asarray(self.class_shares, dtype=float), 12).tolist()}

@@ -558,7 +558,7 @@ def open_library(path, *, write):
     if write:
         return ShapeLibrary(target)
     if target.exists():
-        if _is_ready(target, SCHEMA_VERSION, BUILTIN_DATA_VERSION) or not os.access(target, os.W_OK):
+        if _is_ready(target) or not os.access(target, os.W_OK):
             return ShapeLibrary(target, readonly=True)
         # an older schema is migrated, and a library another process is still creating and seeding is waited
         # for (the seeding holds the write lock): both need write access
@@ -569,15 +569,15 @@ def open_library(path, *, write):
         return ShapeLibrary(":memory:")
 
 
-def _is_ready(path, schema_version, builtin_data_version):
+def _is_ready(path):
     """True when the library at ``path`` has the current schema and its built-in data is fully seeded."""
     try:
         db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
         try:
-            if int(db.execute("PRAGMA user_version").fetchone()[0]) < schema_version:
+            if int(db.execute("PRAGMA user_version").fetchone()[0]) < SCHEMA_VERSION:
                 return False
             meta = dict(db.execute("SELECT key, value FROM meta").fetchall())
-            return meta.get("builtin_data") == builtin_data_version and "reseeding" not in meta
+            return meta.get("builtin_data") == BUILTIN_DATA_VERSION and "reseeding" not in meta
         finally:
             db.close()
     except sqlite3.DatabaseError as error:
