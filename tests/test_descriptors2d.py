@@ -87,6 +87,19 @@ def test_perimeter_of_pixel_staircases_is_not_overestimated():
         assert polygon_perimeter(trace_outline(mask)) / 640 == pytest.approx(1.0, abs=0.01)
 
 
+def test_outline_goes_round_the_whole_grain_across_a_one_pixel_neck():
+    # two blobs joined by a row one pixel thick: the blur alone would cut the neck and trace one blob only
+    # (found by the property test: circularity 2.1)
+    mask = np.zeros((16, 16), bool)
+    mask[6, 4:6] = mask[6, 9:12] = True
+    mask[7:9, 2:6] = mask[7:9, 9:14] = True
+    mask[9, 4:12] = True
+    outline = trace_outline(mask)
+    assert polygon_area(outline) == pytest.approx(mask.sum(), rel=0.15)
+    assert outline[:, 0].min() < 3 and outline[:, 0].max() > 12  # both blobs
+    assert 4 * np.pi * polygon_area(outline) / polygon_perimeter(outline) ** 2 < 1.0
+
+
 # ---- ellipses --------------------------------------------------------------------------------------------------
 
 

@@ -57,13 +57,20 @@ def trace_outline(mask):
     """The grain's outline (M, 2) in pixel units, x = column, y = row, positive signed area.
 
     The 0.5 iso-line of the mask blurred by :data:`OUTLINE_BLUR_PX` (marching squares): sub-pixel, without the
-    staircase of the pixel edges. ``mask`` must hold one grain with background all round.
+    staircase of the pixel edges. Where the blur would cut a neck one or two pixels thin (the blurred grain falls
+    apart in pieces), the blur is halved, and at last the raw mask's outline is traced (8-connected), so the
+    outline always goes round the whole grain. ``mask`` must hold one grain with background all round.
     """
     from skimage.measure import find_contours
 
     pad = 4
-    blurred = ndimage.gaussian_filter(np.pad(mask, pad).astype(np.float32), OUTLINE_BLUR_PX)
-    contours = find_contours(blurred, 0.5)
+    padded = np.pad(np.asarray(mask, dtype=bool), pad).astype(np.float32)
+    for blur in (OUTLINE_BLUR_PX, 0.5 * OUTLINE_BLUR_PX, 0.0):
+        field = ndimage.gaussian_filter(padded, blur) if blur else padded
+        if blur and ndimage.label(field > 0.5)[1] > 1:
+            continue  # the blur split the grain
+        contours = find_contours(field, 0.5, fully_connected="low" if blur else "high")
+        break
     if not contours:
         raise InputError("the grain has no outline (empty mask)")
     contour = max(contours, key=len)
