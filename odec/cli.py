@@ -16,18 +16,17 @@ DEMO_BOX_MM = 2.8
 DEMO_SHEAR_MM = None  # the default, 0.15 of the box length
 
 
-# odec shear's options and the ShearSettings field each sets; an option left out takes the protocol's value, then
-# the settings' default (odec.shear.setup.ShearSettings)
-_PROTOCOL_OPTIONS = {"grains": "grains", "friction": "friction", "wall_friction": "wall_friction",
-                     "preparation_friction": "preparation_friction", "density": "density",
-                     "youngs_modulus": "youngs_modulus_pa", "contact_model": "contact_model",
-                     "stiffness": "stiffness_n_per_m", "wall_stiffness": "wall_stiffness_n_per_m",
-                     "timestep_fraction": "timestep_fraction", "inertial_number": "inertial_number",
-                     "gap_mm": "gap_mm", "normal_load": "normal_load"}
+def _setting_help(setting, default):
+    """An option's help from its schema: what it sets, its unit, what it takes, its default."""
+    unit = f" [{setting.unit}]" if setting.unit else ""
+    allowed = setting.describe()
+    return (f"{setting.help}{unit}" + (f"; {allowed}" if allowed and not setting.choices else "")
+            + f"; default {default}")
 
 
 def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
     from .shear.protocols import PROTOCOLS
+    from .shear.settings import SETTINGS, default_of
 
     parser.add_argument("--protocol", choices=sorted(PROTOCOLS), default="default",
                         help="named set of settings the options below start from: 'default' (Hertz, E = 1e8 Pa) or "
@@ -35,8 +34,6 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
                              "12 mm, its shear distances and stresses; docs/protocols.md)")
     parser.add_argument("--sigma-kpa", type=float, nargs="+",
                         help="normal stresses (kPa); default the protocol's (150 200 250 in 3D)")
-    parser.add_argument("--grains", type=int, help=f"grains per test (default {grains}, or the protocol's)")
-    parser.add_argument("--seed", type=int, default=1, help="user seed; LIGGGHTS seeds derive from it")
     parser.add_argument("--assemblies", type=int, default=None,
                         help="assemblies (seeds seed, seed+1, ...), each with its own envelope; default 1, the "
                              "dissertation protocol 3")
@@ -46,31 +43,30 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
     parser.add_argument("--fractions", type=float, nargs="+", help="mass fractions of --sizes-mm")
     parser.add_argument("--box-mm", type=float, nargs=2, metavar=("L", "W"),
                         help=f"box plan length and width (mm), default {box_mm} {box_mm} or the protocol's")
-    parser.add_argument("--friction", type=float, help="inter-particle friction, default 0.5")
-    parser.add_argument("--wall-friction", type=float,
-                        help="box wall and flange friction, default 0 (the platen is always frictionless)")
-    parser.add_argument("--preparation-friction", type=float,
-                        help="inter-particle friction while the sample is packed (0 densest, = --friction "
-                             "loosest); default 0.25 (the dissertation protocol: 0.5)")
-    parser.add_argument("--density", type=float, help="grain density (kg/m3), default 2500")
-    parser.add_argument("--youngs-modulus", type=float, help="Young's modulus (Pa) for Hertz contacts, default 1e8")
-    parser.add_argument("--contact-model", choices=["hertz", "hooke/stiffness"])
-    parser.add_argument("--stiffness", type=float, help="kn = kt between grains for hooke/stiffness (N/m)")
-    parser.add_argument("--wall-stiffness", type=float,
-                        help="kn = kt between grains and walls for hooke/stiffness (N/m); default --stiffness")
-    parser.add_argument("--gap-mm", type=float, help="gap between the box halves (mm); default 0.5 D50, below the "
-                                                     "smallest sub-sphere")
-    parser.add_argument("--normal-load", choices=["stress", "force"],
-                        help="stress: the servo holds sigma on the shrinking shear plane W (L - d) (default); force: "
-                             "the constant vertical force sigma L W, stresses over the nominal area (the "
-                             "dissertation protocol)")
     parser.add_argument("--shear-mm", type=float, default=shear_mm,
                         help="shear displacement (mm); default " + ("0.15 x box length, or the protocol's"
                                                                      if shear_mm is None else f"{shear_mm}"))
-    parser.add_argument("--timestep-fraction", type=float,
-                        help="time step as a fraction of the smallest sub-sphere's Rayleigh time (Hertz, default "
-                             "0.2) or of the linear springs' critical step (hooke/stiffness)")
-    parser.add_argument("--inertial-number", type=float, help="target inertial number, default 1e-3")
+    # every other option sets one ShearSettings field and is made from its schema (odec.shear.settings); left
+    # out, it takes the protocol's value, then the field's default
+    for setting in SETTINGS.values():
+        if setting.option is None:
+            continue
+        if setting.name == "seed":  # no protocol sets the seed
+            parser.add_argument(setting.option, type=int, default=default_of("seed"), dest=setting.name,
+                                help=_setting_help(setting, default_of("seed")))
+            continue
+        default = grains if setting.name == "grains" else default_of(setting.name)
+        default = setting.derived if default is None else f"{default:g}" if isinstance(default, float) else default
+        kwargs = {"dest": setting.name, "help": _setting_help(setting, f"the protocol's, else {default}"),
+                  "metavar": setting.option.lstrip("-").replace("-", "_").upper()}
+        if setting.kind is bool:
+            kwargs["action"] = argparse.BooleanOptionalAction
+            del kwargs["metavar"]
+        else:
+            kwargs["type"] = setting.kind
+            if setting.choices:
+                kwargs["choices"] = list(setting.choices)
+        parser.add_argument(setting.option, **kwargs)
     parser.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: cores)")
     parser.add_argument("--timeout", type=float, help="seconds allowed per LIGGGHTS run")
     parser.set_defaults(default_grains=grains, default_box_mm=box_mm)
@@ -80,7 +76,7 @@ def _settings(args):
     """ShearSettings from the options: the protocol's values, overridden by every option given."""
     from .shear.gradation import Gradation
     from .shear.protocols import get_protocol
-    from .shear.setup import ShearSettings
+    from .shear.settings import SETTINGS, ShearSettings
 
     if args.sizes_mm or args.fractions:
         if not (args.sizes_mm and args.fractions) or len(args.sizes_mm) != len(args.fractions):
@@ -94,9 +90,9 @@ def _settings(args):
     fields.setdefault("grains", args.default_grains)
     box = [fields.pop("box_length_mm", args.default_box_mm), fields.pop("box_width_mm", args.default_box_mm)]
     box = args.box_mm or box
-    for option, name in _PROTOCOL_OPTIONS.items():
-        if getattr(args, option, None) is not None:
-            fields[name] = getattr(args, option)
+    for setting in SETTINGS.values():
+        if setting.option is not None and setting.name != "seed" and getattr(args, setting.name, None) is not None:
+            fields[setting.name] = getattr(args, setting.name)
     if args.sigma_kpa is None:
         args.sigma_kpa = list(protocol.normal_stress_kpa[dimension])
     return ShearSettings(seed=args.seed, gradation=gradation, box_length_mm=box[0], box_width_mm=box[1],

@@ -17,6 +17,8 @@ settings, validated on load. Every error names the file, the key path and what i
     [numerics]   timestep_fraction, inertial_number, history_rows
     [loading]    normal_load ("stress": sigma held on the shrinking shear plane; "force": the constant vertical
                  force sigma L W, stresses over the nominal area)
+                 (the keys of [contact], [numerics] and [loading], and every setting's range, come from the
+                 settings' schema, odec.shear.settings)
     [execution]  executor ("local" or "slurm"), workers (0: one per core), timeout_s, library (file)
     [execution.slurm] partition, time_min, mem_gb, cpus_per_task
 """
@@ -27,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError
+from ..shear.settings import SETTINGS, settings_in_table
 from ..validation import no_control_characters
 
 EXECUTORS = ("local", "slurm")
@@ -117,6 +120,12 @@ class Campaign:
         return out
 
 
+# the [box] / [box_2d] keys and the ShearSettings fields whose schema (unit, range) they follow
+_BOX_SETTINGS = {"grains": SETTINGS["grains"], "length_mm": SETTINGS["box_length_mm"],
+                 "width_mm": SETTINGS["box_width_mm"], "shear_mm": SETTINGS["shear_displacement_mm"],
+                 "gap_mm": SETTINGS["gap_mm"]}
+
+
 class _Reader:
     """Typed access to one TOML table, collecting the key path for messages."""
 
@@ -187,6 +196,25 @@ class _Reader:
         return tuple(out)
 
 
+def _read_setting(reader, key, setting, default=None):
+    """``reader``'s ``key``, checked against the ShearSettings schema ``setting`` (kind, range, choices)."""
+    value = reader.get(key, setting.kind, default, low=setting.low, high=setting.high,
+                       choices=setting.choices or None)
+    if key in reader.table and setting.above is not None and value <= setting.above:
+        reader.fail(f"must be > {setting.above:g}, got {value!r}", key)
+    return value
+
+
+def _settings_table(source, table, data):
+    """A [contact], [numerics] or [loading] table as ShearSettings fields: only the keys the file gives (the
+    protocol supplies the others), each checked against its schema (odec.shear.settings)."""
+    allowed = settings_in_table(table)
+    reader = _Reader(source, table, data.get(table, {}))
+    reader.allow(tuple(allowed))
+    return {setting.name: _read_setting(reader, key, setting) for key, setting in allowed.items()
+            if key in reader.table}
+
+
 def _material(source, k, table, base):
     r = _Reader(source, f"material #{k + 1}", table)
     r.allow(("name", "particles", "sample", "shapes", "coverage", "clump_3d", "clump_2d", "dissertation"))
@@ -235,12 +263,8 @@ def _box(source, path, table, defaults, *, planar):
     keys = ("grains", "length_mm", "shear_mm", "gap_mm") + (() if planar else ("width_mm",))
     r.allow(keys)
     box = dict(defaults)
-    box["grains"] = r.get("grains", int, box.get("grains"), low=1, high=1_000_000)
-    box["length_mm"] = r.get("length_mm", float, box.get("length_mm"), low=1e-3, high=1e4)
-    if not planar:
-        box["width_mm"] = r.get("width_mm", float, box.get("width_mm"), low=1e-3, high=1e4)
-    box["shear_mm"] = r.get("shear_mm", float, box.get("shear_mm"), low=1e-6, high=1e4)
-    box["gap_mm"] = r.get("gap_mm", float, box.get("gap_mm"), low=1e-6, high=1e3)
+    for key in keys:
+        box[key] = _read_setting(r, key, _BOX_SETTINGS[key], box.get(key))
     return box
 
 
@@ -326,33 +350,9 @@ def campaign_from_dict(data, source, *, output=None, text=""):
                  {"d50_mm": g.get("d50_mm", float, 0.375, low=1e-4, high=100.0),
                   "cu": g.get("cu", float, 1.5, low=1.0, high=100.0), "classes": g.get("classes", int, 5, low=1,
                                                                                         high=50)})
-    c = _Reader(source, "contact", data.get("contact", {}))
-    c.allow(("friction", "preparation_friction", "wall_friction", "density", "youngs_modulus_pa", "poisson_ratio",
-             "restitution", "model", "stiffness_n_per_m", "wall_stiffness_n_per_m", "platen_stiffness_n_per_m",
-             "stiffness_per_layer_width"))
-    contact = {"friction": c.get("friction", float, low=0.0, high=10.0),
-               "preparation_friction": c.get("preparation_friction", float, low=0.0, high=10.0),
-               "wall_friction": c.get("wall_friction", float, low=0.0, high=10.0),
-               "density": c.get("density", float, low=1.0, high=1e5),
-               "youngs_modulus_pa": c.get("youngs_modulus_pa", float, low=1.0),
-               "poisson_ratio": c.get("poisson_ratio", float, low=0.0, high=0.49),
-               "restitution": c.get("restitution", float, low=0.05, high=1.0),
-               "contact_model": c.get("model", str, choices=("hertz", "hooke/stiffness")),
-               "stiffness_n_per_m": c.get("stiffness_n_per_m", float, low=1e-9),
-               "wall_stiffness_n_per_m": c.get("wall_stiffness_n_per_m", float, low=1e-9),
-               "platen_stiffness_n_per_m": c.get("platen_stiffness_n_per_m", float, low=1e-9),
-               "stiffness_per_layer_width": c.get("stiffness_per_layer_width", bool)}
-    contact = {k: v for k, v in contact.items() if v is not None}
-    n = _Reader(source, "numerics", data.get("numerics", {}))
-    n.allow(("timestep_fraction", "inertial_number", "history_rows"))
-    numerics = {"timestep_fraction": n.get("timestep_fraction", float, low=1e-3, high=0.5),
-                "inertial_number": n.get("inertial_number", float, low=1e-6, high=0.1),
-                "history_rows": n.get("history_rows", int, low=10, high=100_000)}
-    numerics = {k: v for k, v in numerics.items() if v is not None}
-    ld = _Reader(source, "loading", data.get("loading", {}))
-    ld.allow(("normal_load",))
-    loading = {k: v for k, v in {"normal_load": ld.get("normal_load", str, choices=("stress", "force"))}.items()
-               if v is not None}
+    contact = _settings_table(source, "contact", data)
+    numerics = _settings_table(source, "numerics", data)
+    loading = _settings_table(source, "loading", data)
     e = _Reader(source, "execution", data.get("execution", {}))
     e.allow(("executor", "workers", "timeout_s", "library", "slurm"))
     executor = e.get("executor", str, "local", choices=EXECUTORS)

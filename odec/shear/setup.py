@@ -1,4 +1,5 @@
-"""Settings of a direct shear test and the LIGGGHTS run directory they make (an input set, written but not run).
+"""The LIGGGHTS run directory a shear test's settings make (an input set, written but not run), its derived
+quantities (time step, shear velocity, heights) and its run key. The settings themselves are in ``settings.py``.
 
 Every number that reaches a LIGGGHTS script passes through here as a float or int and is written by Python's own
 formatting, so no configuration value can inject a LIGGGHTS command.
@@ -7,8 +8,7 @@ formatting, so no configuration value can inject a LIGGGHTS command.
 import hashlib
 import json
 import math
-import re
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -20,17 +20,11 @@ from ..clumps.shapes import GrainMixture, GrainShape  # noqa: F401 (the shear te
 from ..errors import InputError
 from ..liggghts import stl
 from ..liggghts.seeds import liggghts_seeds
-from ..validation import number_in_range, positive_integer, positive_number
-from .gradation import Gradation
+from .settings import ShearSettings  # noqa: F401 (the settings, importable here)
 
-CONTACT_MODELS = ("hertz", "hooke/stiffness")
-# "stress": the servo holds sigma on the current shear-plane area W (L - d); "force": it holds the vertical force
-# sigma L W (the dissertation's constant vertical force) and stresses are forces over the nominal area L W
-NORMAL_LOADS = ("stress", "force")
 # Servo: platen speed = vservo * g e / (1 + |g e|) for a relative force error e. g = 2 holds sigma within 1 % on
 # Hertz samples; a linear (hooke/stiffness) sample rang at +-25 % with it, and holds its mean with 0.5.
 SERVO_GAIN = {"hertz": 2.0, "hooke/stiffness": 0.5}
-MIN_HEIGHT_GRAINS = 2  # a sample lower than two median grains has no shear plane through grains
 # Grain volume fraction in the insertion region. Random insertion of spheres (checked by their whole volume)
 # jams near 0.38; clumps are checked sphere by sphere, so their bounding spheres may interpenetrate. Measured with
 # 200 grains in a 2.6 mm box: the Daytona Beach clump inserted fully up to 0.45, the Michigan Dune clump up to 0.43
@@ -47,118 +41,6 @@ APPROACH_SPEED = 0.5  # m/s, platen approach onto the settled grains
 # smaller than this rebuilds the lists every few steps (measured: 3x slower for the Daytona clump at 0.026).
 SKIN_FRACTION = 0.1
 PREP_GRAVITY = 200.0 * 9.81  # m/s2, only while the grains settle before the servo takes over
-
-
-@dataclass(frozen=True)
-class ShearSettings:
-    """A 3D direct shear test. Lengths in mm, stresses in kPa, moduli in Pa, density in kg/m3, time in s."""
-
-    sigma_kpa: float = 200.0
-    grains: int = 800
-    seed: int = 1
-    gradation: Gradation = field(default_factory=lambda: Gradation.from_d50_cu(0.375, 1.5))
-    box_length_mm: float = 4.0
-    box_width_mm: float = 4.0
-    friction: float = 0.5
-    preparation_friction: float = 0.25  # inter-particle friction while packing: 0 densest, = friction loosest
-    wall_friction: float = 0.0  # box walls and flanges; the platen is always frictionless
-    density: float = 2500.0
-    youngs_modulus_pa: float = 1.0e8
-    poisson_ratio: float = 0.3
-    restitution: float = 0.5
-    contact_model: str = "hertz"
-    stiffness_n_per_m: float = 1.0e4  # hooke/stiffness only: kn = kt between grains (N/m)
-    wall_stiffness_n_per_m: float | None = None  # hooke/stiffness only: kn = kt grain-box walls and flanges
-    platen_stiffness_n_per_m: float | None = None  # hooke/stiffness only: kn = kt grain-platen (default: walls')
-    # quasi-2D, hooke/stiffness: the stiffnesses are per metre of layer width (PFC2D's discs are 1 m thick), so
-    # the spheres' kn is the given value times the layer width (m)
-    stiffness_per_layer_width: bool = False
-    timestep_fraction: float = 0.2
-    inertial_number: float = 1.0e-3
-    shear_displacement_mm: float | None = None  # default 0.15 * box length
-    gap_fraction: float = 0.5  # gap between the box halves / D50 (capped below the smallest sub-sphere)
-    gap_mm: float | None = None  # the gap itself (mm), the same for every material of a campaign; overrides
-    history_rows: int = 400
-    dimension: int = 3  # 2: the quasi-2D monolayer (box_width_mm is then the layer, set from the largest sphere)
-    protocol: str = "default"  # the named protocol these settings come from (odec.shear.protocols)
-    normal_load: str = "stress"  # NORMAL_LOADS: constant stress on the shrinking area, or constant force
-
-    def __post_init__(self):
-        positive_number("sigma_kpa (normal stress)", self.sigma_kpa)
-        positive_integer("grains", self.grains)
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise InputError(f"seed must be a non-negative whole number, got {self.seed!r}")
-        for name in ("box_length_mm", "box_width_mm", "density", "youngs_modulus_pa", "stiffness_n_per_m"):
-            positive_number(name, getattr(self, name))
-        for name in ("wall_stiffness_n_per_m", "platen_stiffness_n_per_m", "gap_mm"):
-            if getattr(self, name) is not None:
-                positive_number(name, getattr(self, name))
-        if not isinstance(self.stiffness_per_layer_width, bool):
-            raise InputError(f"stiffness_per_layer_width must be true or false, got {self.stiffness_per_layer_width!r}")
-        if self.stiffness_per_layer_width and (self.dimension != 2 or self.contact_model != "hooke/stiffness"):
-            raise InputError("stiffness_per_layer_width applies to the quasi-2D test with hooke/stiffness contacts")
-        if not isinstance(self.protocol, str) or not re.fullmatch(r"[a-z][a-z0-9_-]{0,31}", self.protocol):
-            raise InputError(f"protocol must be a short lower-case name, got {self.protocol!r}")
-        number_in_range("friction", self.friction, 0.0, 10.0)
-        number_in_range("preparation_friction", self.preparation_friction, 0.0, 10.0)
-        number_in_range("wall_friction", self.wall_friction, 0.0, 10.0)
-        number_in_range("poisson_ratio", self.poisson_ratio, 0.0, 0.49)
-        number_in_range("restitution", self.restitution, 0.05, 1.0)
-        number_in_range("gap_fraction", self.gap_fraction, 0.0, 0.9)
-        number_in_range("timestep_fraction", self.timestep_fraction, 1e-3, 0.5)
-        number_in_range("inertial_number", self.inertial_number, 1e-6, 0.1)
-        positive_integer("history_rows", self.history_rows)
-        if self.normal_load not in NORMAL_LOADS:
-            raise InputError(f"normal_load must be one of {NORMAL_LOADS}, got {self.normal_load!r}")
-        if self.contact_model not in CONTACT_MODELS:
-            raise InputError(f"contact_model must be one of {CONTACT_MODELS}, got {self.contact_model!r}")
-        if self.contact_model == "hertz" and not 5e6 <= self.youngs_modulus_pa <= 1e9:
-            raise InputError(f"youngs_modulus_pa must lie in [5e6, 1e9] Pa for LIGGGHTS, got {self.youngs_modulus_pa!r}")
-        if self.shear_displacement_mm is not None:
-            positive_number("shear_displacement_mm", self.shear_displacement_mm)
-        if not isinstance(self.gradation, Gradation):
-            raise InputError("gradation must be a Gradation")
-        d50 = self.gradation.d50_mm
-        if self.dimension not in (2, 3):
-            raise InputError(f"dimension must be 2 or 3, got {self.dimension!r}")
-        if self.dimension == 2:
-            if self.box_length_mm < 5.0 * d50:
-                raise InputError(f"box length {self.box_length_mm} mm is shorter than five median grains "
-                                 f"(D50 = {d50:.4g} mm)")
-            area_mm2 = self.grains * float(np.sum(self.gradation.number_fractions(math.pi / 6.0) * math.pi / 4.0
-                                                  * np.asarray(self.gradation.sizes_mm) ** 2))
-            height = area_mm2 / (0.8 * self.box_length_mm)
-            if height < MIN_HEIGHT_GRAINS * d50:
-                raise InputError(f"{self.grains} discs fill the {self.box_length_mm} mm box only about "
-                                 f"{height:.3g} mm high; a shear test needs at least {MIN_HEIGHT_GRAINS} grains "
-                                 f"of height")
-            return
-        if min(self.box_length_mm, self.box_width_mm) < 5.0 * d50:
-            raise InputError(
-                f"box {self.box_length_mm} x {self.box_width_mm} mm is smaller than five median grains "
-                f"(D50 = {d50:.4g} mm); enlarge the box or use smaller grains"
-            )
-
-        solid_mm3 = self.grains * float(np.sum(
-            self.gradation.number_fractions(math.pi / 6.0) * math.pi / 6.0 * np.asarray(self.gradation.sizes_mm) ** 3))
-        height = solid_mm3 / (0.6 * self.box_length_mm * self.box_width_mm)
-        if height < MIN_HEIGHT_GRAINS * d50:
-            needed = int(math.ceil(self.grains * MIN_HEIGHT_GRAINS * d50 / height))
-            raise InputError(
-                f"{self.grains} grains fill the {self.box_length_mm} x {self.box_width_mm} mm box only about "
-                f"{height:.3g} mm high ({height / d50:.2g} median grains); a shear test needs at least "
-                f"{MIN_HEIGHT_GRAINS} grains of height: use about {needed} grains or a smaller box")
-
-    @property
-    def shear_mm(self):
-        return self.shear_displacement_mm if self.shear_displacement_mm is not None else 0.15 * self.box_length_mm
-
-    def as_dict(self):
-        data = asdict(self)
-        data["gradation"] = {"sizes_mm": list(self.gradation.sizes_mm),
-                             "mass_fractions": list(self.gradation.mass_fractions)}
-        data["shear_displacement_mm"] = self.shear_mm
-        return data
 
 
 def rayleigh_time(radius_m, density, youngs_modulus_pa, poisson_ratio):

@@ -1,0 +1,255 @@
+"""The settings of a direct shear test, and their schema.
+
+Each setting's name, unit, default, allowed range and help are written once, as the metadata of a
+:class:`ShearSettings` field. From that one place come:
+
+- the checks :class:`ShearSettings` makes of its own values (:func:`check_setting`);
+- the command-line options of ``odec shear`` and ``odec demo`` (``option``);
+- the keys of a campaign file's ``[contact]``, ``[numerics]`` and ``[loading]`` tables, and the ranges its
+  ``[box]`` keys are checked against (``table`` and ``key``).
+
+``SETTINGS`` maps each field name to its :class:`Setting`.
+"""
+
+import math
+import re
+from dataclasses import asdict, dataclass, field, fields
+
+import numpy as np
+
+from ..errors import InputError
+from .gradation import Gradation
+
+CONTACT_MODELS = ("hertz", "hooke/stiffness")
+# "stress": the servo holds sigma on the current shear-plane area W (L - d); "force": it holds the vertical force
+# sigma L W (the dissertation's constant vertical force) and stresses are forces over the nominal area L W
+NORMAL_LOADS = ("stress", "force")
+MIN_HEIGHT_GRAINS = 2  # a sample lower than two median grains has no shear plane through grains
+_PROTOCOL_NAME = re.compile(r"[a-z][a-z0-9_-]{0,31}")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One shear setting's schema: what it is, its unit and what values it takes.
+
+    ``kind`` is float, int, str or bool. ``low`` and ``high`` bound it inclusively, ``above`` exclusively (a
+    positive quantity has ``above=0``); ``choices`` lists the values a text setting takes; ``optional`` lets it
+    be None (then ``derived`` says what it takes instead). ``option`` is its command-line option (None: not
+    offered there), ``table`` and ``key`` its place in a campaign file (None: set by the campaign's structure,
+    such as the grid or the box).
+    """
+
+    name: str
+    kind: type
+    unit: str
+    help: str
+    low: float | None = None
+    high: float | None = None
+    above: float | None = None
+    choices: tuple = ()
+    optional: bool = False
+    option: str | None = None
+    table: str | None = None
+    key: str | None = None
+    derived: str = ""  # for an optional setting: what it is when left None
+
+    @property
+    def campaign_key(self):
+        return self.key or self.name
+
+    def describe(self):
+        """The allowed values, in words: "in [0, 10]", "> 0", "one of 'hertz', 'hooke/stiffness'"."""
+        parts = []
+        if self.choices:
+            parts.append("one of " + ", ".join(map(repr, self.choices)))
+        if self.above is not None:
+            parts.append(f"> {self.above:g}")
+        if self.low is not None and self.high is not None:
+            parts.append(f"in [{self.low:g}, {self.high:g}]")
+        elif self.low is not None:
+            parts.append(f">= {self.low:g}")
+        elif self.high is not None:
+            parts.append(f"<= {self.high:g}")
+        return ", ".join(parts)
+
+
+def _setting(default=None, *, kind, unit="", help, factory=None, **schema):
+    """A ShearSettings field whose metadata is its :class:`Setting` (named later, from the field's name)."""
+    metadata = {"setting": dict(kind=kind, unit=unit, help=help, **schema)}
+    if factory is not None:
+        return field(default_factory=factory, metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def check_setting(setting, value):
+    """``value`` if it is allowed for ``setting``; otherwise InputError naming the setting and what it takes."""
+    name = setting.name
+    if value is None:
+        if setting.optional:
+            return value
+        raise InputError(f"{name} is required")
+    kind = setting.kind
+    if kind is int and (isinstance(value, bool) or not isinstance(value, (int, np.integer))):
+        raise InputError(f"{name} must be a whole number, got {value!r}")
+    if kind in (float, int):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise InputError(f"{name} must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise InputError(f"{name} must be finite, got {value!r}")
+        low_ok = setting.low is None or value >= setting.low
+        high_ok = setting.high is None or value <= setting.high
+        above_ok = setting.above is None or value > setting.above
+        if not (low_ok and high_ok and above_ok):
+            if setting.low is not None and setting.high is not None:
+                raise InputError(f"{name} must lie in [{setting.low:g}, {setting.high:g}], got {value!r}")
+            raise InputError(f"{name} must be {setting.describe()}, got {value!r}")
+    elif kind is bool:
+        if not isinstance(value, bool):
+            raise InputError(f"{name} must be true or false, got {value!r}")
+    elif kind is str:
+        if not isinstance(value, str):
+            raise InputError(f"{name} must be text, got {value!r}")
+    if setting.choices and value not in setting.choices:
+        raise InputError(f"{name} must be one of {', '.join(map(repr, setting.choices))}, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class ShearSettings:
+    """A direct shear test (3D box, or the quasi-2D monolayer). Lengths in mm, stresses in kPa, moduli in Pa,
+    stiffnesses in N/m, density in kg/m3; the unit of each field is in its schema (``SETTINGS[name].unit``)."""
+
+    sigma_kpa: float = _setting(200.0, kind=float, unit="kPa", above=0.0, help="normal stress")
+    grains: int = _setting(800, kind=int, low=1, high=1_000_000, option="--grains", help="grains per test")
+    seed: int = _setting(1, kind=int, low=0, option="--seed",
+                         help="user seed; LIGGGHTS' seeds derive from it")
+    gradation: Gradation = field(default_factory=lambda: Gradation.from_d50_cu(0.375, 1.5))
+    box_length_mm: float = _setting(4.0, kind=float, unit="mm", low=1e-3, high=1e4, key="length_mm",
+                                    help="box length, along the shear")
+    box_width_mm: float = _setting(4.0, kind=float, unit="mm", low=1e-3, high=1e4, key="width_mm",
+                                   help="box width, across the shear (3D)")
+    friction: float = _setting(0.5, kind=float, low=0.0, high=10.0, option="--friction", table="contact",
+                               help="inter-particle friction coefficient")
+    preparation_friction: float = _setting(
+        0.25, kind=float, low=0.0, high=10.0, option="--preparation-friction", table="contact",
+        help="inter-particle friction while the sample is packed (0 densest, = friction loosest)")
+    wall_friction: float = _setting(0.0, kind=float, low=0.0, high=10.0, option="--wall-friction", table="contact",
+                                    help="box wall and flange friction (the platen is always frictionless)")
+    density: float = _setting(2500.0, kind=float, unit="kg/m3", low=1.0, high=1e5, option="--density",
+                              table="contact", help="grain density")
+    youngs_modulus_pa: float = _setting(1.0e8, kind=float, unit="Pa", above=0.0, option="--youngs-modulus",
+                                        table="contact",
+                                        help="Young's modulus of Hertz contacts (LIGGGHTS takes 5e6 to 1e9 Pa)")
+    poisson_ratio: float = _setting(0.3, kind=float, low=0.0, high=0.49, option="--poisson-ratio", table="contact",
+                                    help="Poisson's ratio of Hertz contacts")
+    restitution: float = _setting(0.5, kind=float, low=0.05, high=1.0, option="--restitution", table="contact",
+                                  help="coefficient of restitution (sets the contacts' viscous damping)")
+    contact_model: str = _setting("hertz", kind=str, choices=CONTACT_MODELS, option="--contact-model",
+                                  table="contact", key="model", help="contact law")
+    stiffness_n_per_m: float = _setting(1.0e4, kind=float, unit="N/m", above=0.0, option="--stiffness",
+                                        table="contact", help="hooke/stiffness only: kn = kt between grains")
+    wall_stiffness_n_per_m: float | None = _setting(
+        None, kind=float, unit="N/m", above=0.0, optional=True, option="--wall-stiffness", table="contact",
+        derived="the grains' stiffness", help="hooke/stiffness only: kn = kt between grains and the box walls and flanges")
+    platen_stiffness_n_per_m: float | None = _setting(
+        None, kind=float, unit="N/m", above=0.0, optional=True, option="--platen-stiffness", table="contact",
+        derived="the walls' stiffness", help="hooke/stiffness only: kn = kt between grains and the platen")
+    # quasi-2D, hooke/stiffness: the stiffnesses are per metre of layer width (PFC2D's discs are 1 m thick), so
+    # the spheres' kn is the given value times the layer width (m)
+    stiffness_per_layer_width: bool = _setting(
+        False, kind=bool, table="contact",
+        help="quasi-2D, hooke/stiffness: the stiffnesses are per metre of layer width, as PFC2D's 1 m thick discs")
+    timestep_fraction: float = _setting(
+        0.2, kind=float, low=1e-3, high=0.5, option="--timestep-fraction", table="numerics",
+        help="time step as a fraction of the smallest sub-sphere's Rayleigh time (Hertz) or of the linear "
+             "springs' critical step (hooke/stiffness)")
+    inertial_number: float = _setting(1.0e-3, kind=float, low=1e-6, high=0.1, option="--inertial-number",
+                                      table="numerics", help="inertial number that sets the shear velocity")
+    shear_displacement_mm: float | None = _setting(
+        None, kind=float, unit="mm", above=0.0, high=1e4, optional=True, key="shear_mm",
+        derived="0.15 x the box length", help="shear displacement")
+    gap_fraction: float = _setting(0.5, kind=float, low=0.0, high=0.9,
+                                   help="gap between the box halves / D50 (capped below the smallest sub-sphere)")
+    gap_mm: float | None = _setting(
+        None, kind=float, unit="mm", above=0.0, high=1e3, optional=True, option="--gap-mm",
+        derived="gap_fraction x D50, below the smallest sub-sphere",
+        help="gap between the box halves, the same for every material of a campaign")
+    history_rows: int = _setting(400, kind=int, low=10, high=100_000, option="--history-rows", table="numerics",
+                                 help="rows of the shear history (stress, dilation) LIGGGHTS writes")
+    dimension: int = _setting(3, kind=int, choices=(2, 3),
+                              help="3: the box; 2: the quasi-2D monolayer (box_width_mm is then the layer, set from "
+                                   "the largest sphere)")
+    protocol: str = _setting("default", kind=str, help="the named protocol these settings come from "
+                                                      "(odec.shear.protocols)")
+    normal_load: str = _setting(
+        "stress", kind=str, choices=NORMAL_LOADS, option="--normal-load", table="loading",
+        help="stress: the servo holds sigma on the shrinking shear plane W (L - d); force: the constant vertical "
+             "force sigma L W, stresses over the nominal area (the dissertation's)")
+
+    def __post_init__(self):
+        for name, setting in SETTINGS.items():
+            check_setting(setting, getattr(self, name))
+        if not _PROTOCOL_NAME.fullmatch(self.protocol):
+            raise InputError(f"protocol must be a short lower-case name, got {self.protocol!r}")
+        if self.stiffness_per_layer_width and (self.dimension != 2 or self.contact_model != "hooke/stiffness"):
+            raise InputError("stiffness_per_layer_width applies to the quasi-2D test with hooke/stiffness contacts")
+        if self.contact_model == "hertz" and not 5e6 <= self.youngs_modulus_pa <= 1e9:
+            raise InputError(f"youngs_modulus_pa must lie in [5e6, 1e9] Pa for LIGGGHTS, got {self.youngs_modulus_pa!r}")
+        if not isinstance(self.gradation, Gradation):
+            raise InputError("gradation must be a Gradation")
+        self._check_sample_fits_box()
+
+    def _check_sample_fits_box(self):
+        d50 = self.gradation.d50_mm
+        if self.dimension == 2:
+            if self.box_length_mm < 5.0 * d50:
+                raise InputError(f"box length {self.box_length_mm} mm is shorter than five median grains "
+                                 f"(D50 = {d50:.4g} mm)")
+            area_mm2 = self.grains * float(np.sum(self.gradation.number_fractions(math.pi / 6.0) * math.pi / 4.0
+                                                  * np.asarray(self.gradation.sizes_mm) ** 2))
+            height = area_mm2 / (0.8 * self.box_length_mm)
+            if height < MIN_HEIGHT_GRAINS * d50:
+                raise InputError(f"{self.grains} discs fill the {self.box_length_mm} mm box only about "
+                                 f"{height:.3g} mm high; a shear test needs at least {MIN_HEIGHT_GRAINS} grains "
+                                 f"of height")
+            return
+        if min(self.box_length_mm, self.box_width_mm) < 5.0 * d50:
+            raise InputError(
+                f"box {self.box_length_mm} x {self.box_width_mm} mm is smaller than five median grains "
+                f"(D50 = {d50:.4g} mm); enlarge the box or use smaller grains"
+            )
+        solid_mm3 = self.grains * float(np.sum(
+            self.gradation.number_fractions(math.pi / 6.0) * math.pi / 6.0 * np.asarray(self.gradation.sizes_mm) ** 3))
+        height = solid_mm3 / (0.6 * self.box_length_mm * self.box_width_mm)
+        if height < MIN_HEIGHT_GRAINS * d50:
+            needed = int(math.ceil(self.grains * MIN_HEIGHT_GRAINS * d50 / height))
+            raise InputError(
+                f"{self.grains} grains fill the {self.box_length_mm} x {self.box_width_mm} mm box only about "
+                f"{height:.3g} mm high ({height / d50:.2g} median grains); a shear test needs at least "
+                f"{MIN_HEIGHT_GRAINS} grains of height: use about {needed} grains or a smaller box")
+
+    @property
+    def shear_mm(self):
+        return self.shear_displacement_mm if self.shear_displacement_mm is not None else 0.15 * self.box_length_mm
+
+    def as_dict(self):
+        data = asdict(self)
+        data["gradation"] = {"sizes_mm": list(self.gradation.sizes_mm),
+                             "mass_fractions": list(self.gradation.mass_fractions)}
+        data["shear_displacement_mm"] = self.shear_mm
+        return data
+
+
+SETTINGS = {f.name: Setting(name=f.name, **f.metadata["setting"]) for f in fields(ShearSettings)
+            if "setting" in f.metadata}
+
+
+def settings_in_table(table):
+    """The settings a campaign file's ``[table]`` holds, by their key there."""
+    return {s.campaign_key: s for s in SETTINGS.values() if s.table == table}
+
+
+def default_of(name):
+    """The default value of the ShearSettings field ``name``."""
+    found = {f.name: f for f in fields(ShearSettings)}[name]
+    return found.default
