@@ -13,6 +13,21 @@ validation:
     absolute_links: warn
     unrecognized_links: warn
     anchors: warn
+plugins:
+  - search
+  # the Python API reference (docs/reference/) is made from the numpydoc docstrings
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            members_order: source
+            filters: ["!^_"]
+            show_source: false
+            show_root_heading: true
+            heading_level: 2
+            merge_init_into_class: true
 # the campaign reports' HTML twins of report.md stay files of the repository, not pages of the site
 exclude_docs: |
   validation/**/report.html
@@ -26,7 +41,17 @@ nav:
   - Campaigns: campaigns.md
   - Performance: performance.md
   - Design: design.md
-  - Python API: api.md
+  - Python API:
+      - Overview: api.md
+      - Shape descriptors: reference/descriptors.md
+      - Grains: reference/grains.md
+      - Geometry: reference/geometry.md
+      - Clumps: reference/clumps.md
+      - Statistics: reference/stats.md
+      - Shape library: reference/library.md
+      - Shear tests: reference/shear.md
+      - LIGGGHTS: reference/liggghts.md
+      - Campaigns: reference/campaigns.md
   - Validation:
       - Overview: validation/README.md
       - Table 7.2 (3D): validation/table7_2/README.md

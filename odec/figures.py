@@ -1,8 +1,8 @@
 """What every odec plot shares: user text (sample, grain, file and material names) is drawn exactly as typed.
 
 Matplotlib parses text between two ``$`` as mathtext, so a sample called ``$$`` crashed a plot and ``a_$x$`` lost
-its dollars. Every plotting function runs under :func:`plain_text`, which switches that parsing off; axes that would
-need mathtext for their own tick labels (log scales) get plain number labels from :func:`plain_log_ticks`.
+its dollars. Every plotting function runs under `plain_text`, which switches that parsing off; axes that would
+need mathtext for their own tick labels (log scales) get plain number labels from `plain_log_ticks`.
 """
 
 import functools

@@ -1,12 +1,12 @@
 """Sample statistics of grain shape (dissertation chapter 5): the optimum sample size and size-shape regressions.
 
-- :func:`sample_size`: n = (z_{alpha/2} sigma / E)^2 (equation 5.1).
-- :func:`sample_size_study`: the three criteria of chapter 5.2 evaluated as grains are added one by one: the margin
+- `sample_size`: n = (z_{alpha/2} sigma / E)^2 (equation 5.1).
+- `sample_size_study`: the three criteria of chapter 5.2 evaluated as grains are added one by one: the margin
   of error E_n = z s_n / sqrt(n) settles below a threshold (0.04 for aspect ratio), its change per added grain stays
   within +/- 0.001, and E_n as a percent of the mean stays below 5 %. The required sample size is the largest of the
   three (Toyoura sand: 90, 70 and 50 give 90).
-- :func:`size_shape_regressions`: linear, logarithmic, 2nd-degree polynomial and exponential fits of a descriptor
-  against grain size with R^2 (table 5.5) and the F-test p-value, and :func:`size_shape_verdict` for a sample.
+- `size_shape_regressions`: linear, logarithmic, 2nd-degree polynomial and exponential fits of a descriptor
+  against grain size with R^2 (table 5.5) and the F-test p-value, and `size_shape_verdict` for a sample.
 """
 
 from dataclasses import dataclass, field
@@ -19,7 +19,23 @@ from .validation import number_in_range, positive_number
 
 
 def z_value(confidence):
-    """Two-sided standard normal variate z_{alpha/2} for a confidence level in (0, 1): 1.96 for 0.95."""
+    """Two-sided standard normal variate z_{alpha/2} of a confidence level.
+
+    Parameters
+    ----------
+    confidence : float
+        Confidence level, strictly between 0 and 1.
+
+    Returns
+    -------
+    float
+        z such that P(|Z| < z) = ``confidence`` for a standard normal Z.
+
+    Examples
+    --------
+    >>> round(z_value(0.95), 3), round(z_value(0.99), 3)
+    (1.96, 2.576)
+    """
     level = number_in_range("confidence level", confidence, 0.0, 1.0)
     if not 0 < level < 1:
         raise InputError(f"confidence level must lie strictly between 0 and 1, got {confidence!r}")
@@ -27,7 +43,30 @@ def z_value(confidence):
 
 
 def sample_size(sigma, margin, *, confidence=0.95):
-    """Grains needed so that the sample mean lies within ``margin`` of the population mean (equation 5.1)."""
+    """Grains needed so that the sample mean lies within ``margin`` of the population mean (equation 5.1):
+    n = (z sigma / E)^2, rounded up.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation of the descriptor in the population (its own unit), >= 0.
+    margin : float
+        Margin of error E (the descriptor's unit), > 0.
+    confidence : float, optional
+        Confidence level (0.95: z = 1.96).
+
+    Returns
+    -------
+    int
+        Number of grains.
+
+    Examples
+    --------
+    Aspect ratio of Toyoura sand, sigma 0.18, mean known to within 0.04:
+
+    >>> sample_size(0.18, 0.04)
+    78
+    """
     s = positive_number("standard deviation", sigma, allow_zero=True)
     e = positive_number("margin of error", margin)
     return int(np.ceil((z_value(confidence) * s / e) ** 2))
@@ -87,17 +126,43 @@ def sample_size_study(values, *, descriptor="descriptor", confidence=0.95, error
                       percent=5.0, start=3):
     """The chapter 5.2 criteria evaluated on the first n grains for n = ``start`` .. len(values).
 
+    Each criterion's size is the n from which it holds for every larger sample measured.
+
     Parameters
     ----------
-    values : 1D array of one descriptor, in the order the grains were measured.
-    error : float
-        Threshold of the margin of error E_n = z s_n / sqrt(n), in the descriptor's units (0.04 for aspect ratio).
-    change : float
-        Threshold of |E_n - E_{n-1}| per added grain.
-    percent : float
-        Threshold of 100 E_n / mean_n.
+    values : (N,) array_like
+        One descriptor (its own unit), in the order the grains were measured.
+    descriptor : str, optional
+        Its name, for messages and the summary.
+    confidence : float, optional
+        Confidence level of the margin of error.
+    error : float, optional
+        Threshold of the margin of error E_n = z s_n / sqrt(n), in the descriptor's unit (0.04 for aspect ratio).
+    change : float, optional
+        Threshold of |E_n - E_{n-1}| per added grain (the descriptor's unit).
+    percent : float, optional
+        Threshold of 100 E_n / mean_n (percent).
+    start : int, optional
+        First sample size evaluated.
 
-    Each criterion's size is the n from which it holds for every larger sample measured.
+    Returns
+    -------
+    SampleSizeStudy
+        The curve of E_n and the size each criterion asks for; ``required`` is the largest, or None when a
+        criterion is not met by the grains measured.
+
+    Raises
+    ------
+    InputError
+        On NaN or infinite values, or fewer than ``start + 1`` of them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> aspect_ratio = np.random.default_rng(1).normal(1.4, 0.15, 200)
+    >>> study = sample_size_study(aspect_ratio, descriptor="aspect ratio")
+    >>> study.by_error, study.by_change, study.by_percent, study.required
+    (46, 44, 9, 46)
     """
     import pandas as pd
 
@@ -164,8 +229,27 @@ def size_shape_regressions(size, descriptor, *, name="descriptor"):
     """Linear, logarithmic, 2nd-degree polynomial and exponential regressions of ``descriptor`` on ``size``.
 
     R^2 as spreadsheet trend lines report it (table 5.5): the exponential y = a e^(b d) is fitted and scored on
-    ln y (defined only when every y > 0), the logarithmic y = a + b ln d needs every d > 0. A model that does not
-    apply is returned with r2 = nan and a note.
+    ln y (defined only when every y > 0), the logarithmic y = a + b ln d needs every d > 0.
+
+    Parameters
+    ----------
+    size : (N,) array_like
+        Grain sizes (mm, or any unit), at least 4, not all equal.
+    descriptor : (N,) array_like
+        The descriptor of each grain (its own unit).
+    name : str, optional
+        The descriptor's name, for messages.
+
+    Returns
+    -------
+    list of Regression
+        One per model, in the order above; a model that does not apply has r2 = nan and a note.
+
+    Examples
+    --------
+    >>> fits = size_shape_regressions([0.2, 0.3, 0.4, 0.5, 0.6], [1.1, 1.3, 1.5, 1.7, 1.9])
+    >>> [(fit.model, round(fit.r2, 3)) for fit in fits]
+    [('linear', 1.0), ('logarithmic', 0.974), ('polynomial2', 1.0), ('exponential', 0.994)]
     """
     d = _finite_values(size, "grain size")
     y = _finite_values(descriptor, name)
@@ -199,7 +283,31 @@ def size_shape_verdict(table, *, size_column="equivalent_diameter_mm", descripto
 
     "no relationship" when every R^2 is below ``r2_threshold`` (the dissertation's R^2 were all below 0.09);
     otherwise "relationship" when the best fit is also significant (p < ``alpha``), else "weak, not significant".
-    Returns a DataFrame with one row per descriptor and model, and the verdict on every row of its descriptor.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Descriptor rows, one per grain, with ``size_column``.
+    size_column : str, optional
+        The grain-size column (mm).
+    descriptors : list of str, optional
+        The columns to regress; the four Fourier harmonics by default.
+    r2_threshold, alpha : float, optional
+        The verdict's thresholds.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per descriptor and model: r2, p_value, coefficients, note, best, verdict.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> rng = np.random.default_rng(0)
+    >>> table = pd.DataFrame({"equivalent_diameter_mm": rng.uniform(0.2, 0.6, 50),
+    ...                       "elongation_h2": rng.normal(0.1, 0.02, 50)})
+    >>> size_shape_verdict(table, descriptors=["elongation_h2"])["verdict"].iloc[0]
+    'no relationship'
     """
     import pandas as pd
 
@@ -229,8 +337,27 @@ def size_shape_verdict(table, *, size_column="equivalent_diameter_mm", descripto
 
 
 def mean_spread(values, *, confidence=0.95):
-    """(mean, sample standard deviation, half-width of the Student-t ``confidence`` interval of the mean) of the
-    finite ``values``; the spread is NaN for fewer than two values."""
+    """Mean, sample standard deviation and the half-width of the Student-t interval of the mean.
+
+    Parameters
+    ----------
+    values : iterable of float
+        Values (one unit); NaN and infinite ones are left out.
+    confidence : float, optional
+        Confidence level of the interval.
+
+    Returns
+    -------
+    mean, sd, half_width : float
+        In the unit of ``values``; sd and half_width are NaN for fewer than two values, all three for none.
+
+    Examples
+    --------
+    Friction angles of three assemblies (degrees):
+
+    >>> [round(x, 2) for x in mean_spread([24.6, 23.3, 23.7])]
+    [23.87, 0.67, 1.65]
+    """
     x = np.asarray([v for v in values if np.isfinite(v)], dtype=float)
     if x.size == 0:
         return float("nan"), float("nan"), float("nan")

@@ -1,5 +1,5 @@
 """From a campaign to its runs: one per material, dimension, sample size, normal stress and assembly, each keyed by a
-hash of its settings and of every file LIGGGHTS reads (:func:`odec.shear.setup.run_key`), so editing the campaign
+hash of its settings and of every file LIGGGHTS reads (`odec.shear.setup.run_key`), so editing the campaign
 changes the keys of exactly the runs it changes."""
 
 from dataclasses import dataclass
@@ -107,7 +107,7 @@ def _shapes(campaign, material, dimension, seeds, gradation, library):
 
 
 def plan_campaign(campaign):
-    """Every run of ``campaign`` as a :class:`PlannedRun`, in grid order (material, dimension, assembly, stress)."""
+    """Every run of ``campaign`` as a `PlannedRun`, in grid order (material, dimension, assembly, stress)."""
     gradation = campaign_gradation(campaign)
     seeds = [campaign.first_seed + k for k in range(campaign.assemblies)]
     opened = {}

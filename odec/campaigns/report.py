@@ -179,7 +179,7 @@ def _stem(campaign, material, dimension, grains):
 
 @plain_text
 def _size_plot(campaign, table, out):
-    """phi peak (mean and 95 % interval over assemblies, from :func:`angle_table`'s ``table``) against the number
+    """phi peak (mean and 95 % interval over assemblies, from `angle_table`'s ``table``) against the number
     of grains, per material and dimension."""
     import matplotlib.pyplot as plt
 

@@ -1,6 +1,6 @@
 """Running a campaign: each run in ``OUT/runs/<key>/``, locally in parallel or on SLURM, resumable.
 
-A run is done only when its outputs check out (:func:`odec.shear.run.read_shear_test`: status, sentinel, nothing
+A run is done only when its outputs check out (`odec.shear.run.read_shear_test`: status, sentinel, nothing
 lost, a full shear history), never because a file exists. A run in progress holds an exclusive ``flock`` on its
 ``.lock`` file, so two campaign processes (or SLURM jobs) never run it twice, and a run whose process died holds no
 lock and is simply not done. LIGGGHTS is started so that it dies with the process that started it.
@@ -60,7 +60,7 @@ def run_lock(run_dir):
 
 
 def check_run(run, run_dir, *, lock_held=False):
-    """The :class:`RunState` of one run from what its directory holds (reads, never writes).
+    """The `RunState` of one run from what its directory holds (reads, never writes).
 
     ``lock_held``: the caller holds the run's lock, so nobody else can be running it."""
     from ..shear.run import read_shear_test
@@ -99,7 +99,7 @@ def survey(campaign, runs):
 
 
 def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
-    """Run one planned run unless it is done or running elsewhere; returns its :class:`RunState`.
+    """Run one planned run unless it is done or running elsewhere; returns its `RunState`.
 
     A previous attempt's files are removed first; the run's LIGGGHTS outputs and results are written in place
     (``run.json`` and ``history.csv`` atomically).

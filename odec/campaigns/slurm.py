@@ -1,6 +1,6 @@
 """The SLURM executor: one job-array task per run, submitted and watched through submitit.
 
-Each task runs :func:`odec.campaigns.runner.execute_by_key` on a node: it re-reads the campaign file, finds its run
+Each task runs `odec.campaigns.runner.execute_by_key` on a node: it re-reads the campaign file, finds its run
 by key, and runs it under the same run lock as a local campaign, so local and SLURM runs of one campaign can mix and
 resume each other. submitit needs SLURM accounting (``sacct``) to learn that a task died without a result.
 """

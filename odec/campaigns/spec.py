@@ -269,7 +269,7 @@ def _box(source, path, table, defaults, *, planar):
 
 
 def load_campaign(path, *, output=None):
-    """Read and validate the campaign file at ``path``; returns a :class:`Campaign`."""
+    """Read and validate the campaign file at ``path``; returns a `Campaign`."""
     source = Path(path)
     try:
         text = source.read_text(encoding="utf-8")

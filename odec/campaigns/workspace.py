@@ -17,7 +17,7 @@ STATEPOINT = "signac_statepoint.json"
 
 
 def statepoint(run):
-    """The canonical parameters of a :class:`~odec.campaigns.plan.PlannedRun` (JSON-ready)."""
+    """The canonical parameters of a `PlannedRun` (JSON-ready)."""
     return {"key": run.key, "label": run.label, "material": run.material, "dimension": run.dimension,
             "sigma_kpa": run.sigma_kpa, "assembly": run.assembly, "seed": run.seed, "shape": run.shape.name,
             "protocol": run.settings.protocol, "settings": run.settings.as_dict()}

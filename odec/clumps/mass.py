@@ -41,7 +41,33 @@ class MassProperties:
 
 
 def check_spheres(centres, radii, *, name="clump"):
-    """Return ``(centres (n, 3), radii (n,))`` as float arrays, refusing NaN, r <= 0 and empty input."""
+    """Centres and radii of a sphere set as float arrays, refusing NaN, radii <= 0 and empty input.
+
+    Parameters
+    ----------
+    centres : (n, 3) array_like
+        Sphere centres (length unit L).
+    radii : (n,) array_like
+        Radii (L).
+    name : str, optional
+        What the spheres are, for messages.
+
+    Returns
+    -------
+    centres : (n, 3) ndarray
+    radii : (n,) ndarray
+
+    Raises
+    ------
+    InputError
+        Naming ``name``, on wrong shapes, no sphere, NaN or infinite values, or a radius <= 0.
+
+    Examples
+    --------
+    >>> centres, radii = check_spheres([[0, 0, 0], [1, 0, 0]], [1, 0.5])
+    >>> centres.shape, radii.tolist()
+    ((2, 3), [1.0, 0.5])
+    """
     centres = np.asarray(centres, dtype=float)
     radii = np.asarray(radii, dtype=float)
     if centres.ndim != 2 or centres.shape[1] != 3 or radii.shape != (centres.shape[0],):
@@ -56,19 +82,36 @@ def check_spheres(centres, radii, *, name="clump"):
 
 
 def union_mass_properties(centres, radii, *, cells_across=160):
-    """Volume, centre and inertia tensor (unit density) of the union of spheres.
+    """Volume, centre and inertia tensor (unit density) of the union of spheres, each overlap counted once.
 
     Parameters
     ----------
-    centres : (n, 3) array
-    radii : (n,) array
-    cells_across : int
+    centres : (n, 3) array_like
+        Sphere centres (length unit L).
+    radii : (n,) array_like
+        Radii (L).
+    cells_across : int, optional
         Grid cells across the largest extent of the union's bounding box; the relative volume error falls as
         roughly ``1 / cells_across**2`` for smooth unions (about 1e-4 at the default).
 
     Returns
     -------
     MassProperties
+        Volume (L^3), centre (L) and inertia about the centre (L^5), per unit density.
+
+    Raises
+    ------
+    InputError
+        On bad spheres (`check_spheres`), or a sphere smaller than one integration cell.
+
+    Examples
+    --------
+    Two unit spheres whose centres are one radius apart: the union is 1.69 sphere volumes, not 2.
+
+    >>> import numpy as np
+    >>> union = union_mass_properties([[0, 0, 0], [1, 0, 0]], [1.0, 1.0])
+    >>> round(union.volume / (4 / 3 * np.pi), 3), round(float(union.centre[0]), 3)
+    (1.688, 0.5)
     """
     centres, radii = check_spheres(centres, radii)
     low = (centres - radii[:, None]).min(axis=0)
@@ -101,10 +144,30 @@ def union_mass_properties(centres, radii, *, cells_across=160):
 
 
 def density_scaling_properties(centres, radii):
-    """The dissertation's baseline (equation 2.17): sum the spheres as if they did not overlap.
+    """The dissertation's baseline (equation 2.17): the spheres summed as if they did not overlap.
 
-    Returns the naive volume (sum of sphere volumes) and the naive inertia about the union's centre, both per unit
-    density, for comparison with :func:`union_mass_properties`.
+    Parameters
+    ----------
+    centres : (n, 3) array_like
+        Sphere centres (length unit L).
+    radii : (n,) array_like
+        Radii (L).
+
+    Returns
+    -------
+    volume : float
+        Sum of the sphere volumes (L^3).
+    centre : (3,) ndarray
+        Volume-weighted centre (L).
+    inertia : (3, 3) ndarray
+        Inertia about that centre (L^5), per unit density; compare `union_mass_properties`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> volume, centre, inertia = density_scaling_properties([[0, 0, 0], [1, 0, 0]], [1.0, 1.0])
+    >>> round(volume / (4 / 3 * np.pi), 3)
+    2.0
     """
     centres, radii = check_spheres(centres, radii)
     vols = 4.0 / 3.0 * np.pi * radii ** 3

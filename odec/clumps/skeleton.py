@@ -2,10 +2,10 @@
 
 Three ways to the same idea, the locus of centres of maximal inscribed discs/spheres:
 
-- :func:`maximal_ball_centres`: a point is kept when no neighbour's inscribed ball contains its own
+- `maximal_ball_centres`: a point is kept when no neighbour's inscribed ball contains its own
   (r_q >= r_p + |p - q|), from the Euclidean distance transform. Fast on 3D volumes; a superset of the medial axis.
-- :func:`library_skeleton`: scikit-image (``medial_axis`` in 2D, ``skeletonize`` (Lee) in 3D).
-- :func:`das_skeleton`: the dissertation's criterion (chapter 6.1.1): a point is on the skeleton when the boundary
+- `library_skeleton`: scikit-image (``medial_axis`` in 2D, ``skeletonize`` (Lee) in 3D).
+- `das_skeleton`: the dissertation's criterion (chapter 6.1.1): a point is on the skeleton when the boundary
   points whose distance lies within [Dmin, Dmin + tolerance] are not all adjacent, i.e. they fall in at least two
   groups separated along the outline by more than ``threshold`` boundary points (2D) or in at least two separate
   26-connected patches (3D).
@@ -91,7 +91,7 @@ def das_skeleton(mask, *, threshold=10, tolerance=1.0, candidates=None):
     tolerance : float
         Boundary points within [Dmin, Dmin + tolerance] of the point are its nearest ones (pixels/voxels).
     candidates : bool array, optional
-        Where to evaluate; restricting it (e.g. to :func:`maximal_ball_centres`) is much faster.
+        Where to evaluate; restricting it (e.g. to `maximal_ball_centres`) is much faster.
 
     Returns
     -------

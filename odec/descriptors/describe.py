@@ -1,4 +1,4 @@
-"""Every 2D descriptor of a grain in one row: :func:`describe_grain2d`, and :func:`describe_grains` for a sample."""
+"""Every 2D descriptor of a grain in one row: `describe_grain2d`, and `describe_grains` for a sample."""
 
 from dataclasses import dataclass, field
 
@@ -56,7 +56,7 @@ COLUMNS_2D = {
 
 @dataclass(frozen=True)
 class GrainDescription:
-    """One grain's descriptors: ``row`` (the :data:`COLUMNS_2D`), and the spectra behind them."""
+    """One grain's descriptors: ``row`` (the `COLUMNS_2D`), and the spectra behind them."""
 
     row: dict
     amplitudes: np.ndarray = field(repr=False)  # harmonic n at [n - 1], over R0
@@ -66,7 +66,7 @@ class GrainDescription:
 
 
 def describe_grain2d(grain, *, texture_orders=(9, 64), st_cycles=1):
-    """Every 2D descriptor of a :class:`odec.grains.grain2d.Grain2D`; see :data:`COLUMNS_2D` for the row.
+    """Every 2D descriptor of a `odec.grains.grain2d.Grain2D`; see `COLUMNS_2D` for the row.
 
     Lengths are in mm (the grain's pixel size); ratios are dimensionless. Raises InputError naming the grain when
     the descriptors cannot be computed on it (fewer than 30 pixels, a degenerate outline, a centroid outside it).

@@ -1,4 +1,4 @@
-"""Every 3D descriptor of a grain in one row: :func:`describe_grain3d`, and :func:`describe_grains3d`."""
+"""Every 3D descriptor of a grain in one row: `describe_grain3d`, and `describe_grains3d`."""
 
 from dataclasses import dataclass, field
 
@@ -118,7 +118,7 @@ def source_degree(grain):
 
 
 def describe_grain3d(grain, *, sh_degree=None):
-    """Every 3D descriptor of a :class:`odec.grains.grain3d.Grain3D`; see :data:`COLUMNS_3D`.
+    """Every 3D descriptor of a `odec.grains.grain3d.Grain3D`; see `COLUMNS_3D`.
 
     Lengths in mm. The spherical-harmonic columns are filled for star-shaped grains only; for others
     ``star_shaped`` is False and the expansion columns are NaN (the expansion would describe another shape).

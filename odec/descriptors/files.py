@@ -1,7 +1,7 @@
 """From grain files to descriptor tables on disk: what ``odec describe`` does, callable from Python.
 
 Writes into an output folder (atomically, so an interrupted run leaves the previous files or none):
-``descriptors.csv`` (one row per grain, :data:`odec.descriptors.describe.COLUMNS_2D`), ``descriptors.parquet`` when
+``descriptors.csv`` (one row per grain, `odec.descriptors.describe.COLUMNS_2D`), ``descriptors.parquet`` when
 pyarrow is installed, ``spectra.csv`` (normalised amplitudes of harmonics 1-128 per grain), ``skipped.csv`` (regions
 dropped, and why), ``labels-<image>.png`` per image and, when asked, ``spectrum.png``.
 """

@@ -1,11 +1,11 @@
 """Fourier shape descriptors of 2D outlines (dissertation chapters 2.1.1.4 and 4.3.1).
 
-- :func:`radius_signature` and :func:`radius_fourier`: the (R, theta) method (Ehrlich & Weinberg 1970): 256 radii from
+- `radius_signature` and `radius_fourier`: the (R, theta) method (Ehrlich & Weinberg 1970): 256 radii from
   the centroid at 1.40625 degree steps, expanded as R0 + sum A_n cos(n theta) + B_n sin(n theta) (equations 4.1-4.2).
   Harmonic n's amplitude sqrt(A_n^2 + B_n^2) / R0: n = 1 circularity, 2 elongation, 3 triangularity, 4 squareness.
-- :func:`complex_fourier`: Clark's (1981) descriptors of the outline traversed at constant speed (equation 2.9), which
+- `complex_fourier`: Clark's (1981) descriptors of the outline traversed at constant speed (equation 2.9), which
   have no re-entrant problem.
-- :func:`texture_line`: the straight line of log10(amplitude) against log10(n) above order 8 (Meloy 1977; Bowman et
+- `texture_line`: the straight line of log10(amplitude) against log10(n) above order 8 (Meloy 1977; Bowman et
   al. 2001): a higher intercept means rougher, a steeper slope a faster decay of roughness at fine scales.
 """
 
@@ -36,11 +36,32 @@ def radius_signature(outline, *, samples=SIGNATURE_SAMPLES, centre=None):
 
     Parameters
     ----------
-    outline : (M, 2) float array, closed polygon (pixel units).
-    samples : int
-        Number of equally spaced angles; 256 in the dissertation (1.40625 degrees).
+    outline : (M, 2) array_like
+        Closed polygon, x and y in pixels (any orientation; the last vertex joins the first).
+    samples : int, optional
+        Number of equally spaced angles; 256 in the dissertation (1.40625 degree steps).
+    centre : (2,) array_like, optional
+        Origin of the rays (pixels); default the outline's area centroid.
 
-    Raises InputError when some ray from the centroid meets no outline (the centroid lies outside the grain).
+    Returns
+    -------
+    RadiusSignature
+        ``theta`` (rad), ``radius`` (pixels, the outermost crossing of each ray), ``centre``, and ``reentrant``
+        when some ray crossed the outline more than once.
+
+    Raises
+    ------
+    InputError
+        When some ray from the centre meets no outline (the centroid lies outside the grain).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    >>> circle = np.column_stack([10 * np.cos(t), 10 * np.sin(t)])
+    >>> signature = radius_signature(circle)
+    >>> signature.radius.shape, round(float(signature.radius.mean()), 3), signature.reentrant
+    ((256,), 10.0, False)
     """
     points = oriented(np.asarray(outline, dtype=float))
     c = polygon_centroid(points) if centre is None else np.asarray(centre, dtype=float)
@@ -89,9 +110,28 @@ def radius_signature(outline, *, samples=SIGNATURE_SAMPLES, centre=None):
 
 
 def radius_fourier(radius):
-    """R0 and the amplitudes sqrt(A_n^2 + B_n^2) for n = 1 .. N/2 of a radius signature (equations 4.1-4.2).
+    """R0 and the harmonic amplitudes sqrt(A_n^2 + B_n^2), n = 1 .. N/2, of a radius signature (equations 4.1-4.2).
 
-    Returns (R0, amplitudes) with ``amplitudes[n - 1]`` the amplitude of harmonic n (same units as ``radius``).
+    Parameters
+    ----------
+    radius : (N,) array_like
+        Radii at N equally spaced angles (any length unit), as `radius_signature` gives them.
+
+    Returns
+    -------
+    r0 : float
+        The mean radius (units of ``radius``).
+    amplitudes : (N // 2,) ndarray
+        ``amplitudes[n - 1]`` is harmonic n's amplitude (units of ``radius``); divided by ``r0``, n = 1 is the
+        circularity, 2 the elongation, 3 the triangularity and 4 the squareness descriptor.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> theta = 2 * np.pi * np.arange(256) / 256
+    >>> r0, amplitudes = radius_fourier(10 + 2 * np.cos(2 * theta) + 0.5 * np.sin(3 * theta))
+    >>> round(r0, 9), amplitudes[:4].round(9).tolist()
+    (10.0, [0.0, 2.0, 0.5, 0.0])
     """
     r = np.asarray(radius, dtype=float)
     n = r.size
@@ -104,11 +144,41 @@ def radius_fourier(radius):
 
 
 def complex_fourier(outline, *, points=SIGNATURE_SAMPLES):
-    """Clark's Fourier descriptors: |a_n + i b_n| / |a_1 + i b_1| for n = -points/2 + 1 .. points/2, n != 0.
+    """Clark's (1981) Fourier descriptors of an outline traversed at constant speed (equation 2.9).
 
     The outline is resampled at ``points`` equally spaced arc-length positions, oriented counter-clockwise, so the
-    fundamental is n = +1; the result is invariant to translation, scale, rotation and starting point. Returns a dict
-    {n: normalised amplitude}; n = -1 carries elongation, -2 triangularity, -3 squareness.
+    fundamental is n = +1; the descriptors are invariant to translation, scale, rotation and starting point, and
+    defined for re-entrant outlines too.
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon, x and y in any length unit.
+    points : int, optional
+        Arc-length samples (256 by default).
+
+    Returns
+    -------
+    dict of int to float
+        ``{n: |a_n + i b_n| / |a_1 + i b_1|}`` for n = -points/2 + 1 .. points/2, n != 0 (dimensionless);
+        n = -1 carries the elongation, -2 the triangularity, -3 the squareness.
+
+    Raises
+    ------
+    InputError
+        When the outline has no fundamental (a degenerate outline).
+
+    Examples
+    --------
+    A circle has only its fundamental; a 2:1 ellipse adds n = -1 (0.26, not the 1/3 of its angle
+    parametrisation, because the outline is traversed at constant speed):
+
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    >>> round(complex_fourier(np.column_stack([np.cos(t), np.sin(t)]))[-1], 6)
+    0.0
+    >>> round(complex_fourier(np.column_stack([2 * np.cos(t), np.sin(t)]))[-1], 2)
+    0.26
     """
     resampled = resample_closed(oriented(np.asarray(outline, dtype=float)), points)
     z = resampled[:, 0] + 1j * resampled[:, 1]
@@ -121,11 +191,30 @@ def complex_fourier(outline, *, points=SIGNATURE_SAMPLES):
 
 
 def texture_line(amplitudes, *, orders=(9, 64)):
-    """Slope and intercept of log10(amplitude) against log10(n) for harmonics ``orders[0]`` .. ``orders[1]``.
+    """Slope and intercept of log10(amplitude) against log10(n) over harmonics ``orders[0]`` .. ``orders[1]``.
 
-    ``amplitudes[n - 1]`` is harmonic n, normalised by R0. Orders above 64 are excluded by default: for a grain of
-    100 pixels radius their wavelength is under 10 pixels, where pixel noise and the outline's anti-staircase blur
-    dominate. Returns (nan, nan) when fewer than three amplitudes in the range are positive (a perfect circle).
+    Orders above 64 are excluded by default: for a grain of 100 pixels radius their wavelength is under 10 pixels,
+    where pixel noise and the outline's anti-staircase blur dominate.
+
+    Parameters
+    ----------
+    amplitudes : (N,) array_like
+        ``amplitudes[n - 1]`` is harmonic n's amplitude divided by R0 (dimensionless).
+    orders : (int, int), optional
+        First and last harmonic of the fit; (9, 64) by default, the orders above 8 (Meloy 1977).
+
+    Returns
+    -------
+    slope, intercept : float
+        Of the least-squares line (dimensionless); (nan, nan) when fewer than three amplitudes in the range are
+        positive (a perfect circle).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> slope, intercept = texture_line(0.1 * np.arange(1, 129) ** -2.0)
+    >>> round(slope, 9), round(intercept, 9)
+    (-2.0, -1.0)
     """
     low, high = orders
     amplitudes = np.asarray(amplitudes, dtype=float)

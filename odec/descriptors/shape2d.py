@@ -1,6 +1,6 @@
 """Geometric 2D shape descriptors (dissertation chapter 2.1.1), on outlines in pixel units.
 
-Every function is pure: arrays in, numbers out. Lengths are in pixels; :mod:`odec.descriptors.describe` scales them.
+Every function is pure: arrays in, numbers out. Lengths are in pixels; `odec.descriptors.describe` scales them.
 """
 
 import numpy as np
@@ -16,7 +16,25 @@ EQUIVALENT_POLYGON_SIDES = 48
 
 
 def equivalent_ellipse(outline):
-    """Major and minor axis lengths (pixels) of the ellipse with the outline's area second moments."""
+    """Axis lengths of the ellipse with the outline's area and area second moments.
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (pixels, or any length unit).
+
+    Returns
+    -------
+    major, minor : float
+        Full axis lengths (units of ``outline``), major >= minor.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], dtype=float)
+    >>> [round(axis, 3) for axis in equivalent_ellipse(square)]
+    [11.547, 11.547]
+    """
     ixx, iyy, ixy = polygon_second_moments(oriented(outline))
     area = polygon_area(oriented(outline))
     mean = 0.5 * (ixx + iyy)
@@ -26,18 +44,59 @@ def equivalent_ellipse(outline):
 
 
 def aspect_ratio(outline):
-    """Major over minor axis of the equivalent ellipse (>= 1)."""
+    """Aspect ratio: major over minor axis of the equivalent ellipse (`equivalent_ellipse`).
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (any length unit).
+
+    Returns
+    -------
+    float
+        Dimensionless, >= 1; inf for a degenerate (zero-width) outline.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> round(aspect_ratio(np.array([[0, 0], [20, 0], [20, 10], [0, 10]], dtype=float)), 6)
+    2.0
+    """
     major, minor = equivalent_ellipse(outline)
     return float(major / minor) if minor > 0 else float("inf")
 
 
 def feret_diameters(outline, *, hull=None, directions=720):
-    """(max, min) caliper diameters (pixels) and the two hull points of the maximum, from the convex hull.
+    """Maximum and minimum caliper (Feret) diameters, from the convex hull.
 
     The minimum is exact: it lies across a hull edge (on hulls of more than 400 vertices only the edges facing
     near the narrowest of the sampled directions are tried). The maximum is the largest extent over ``directions``
     equally spaced directions, refined over the hull vertex pairs near it (exact unless the hull has two far-apart
     diameters within a quarter degree of each other, where both lengths agree to 1e-5 anyway).
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (any length unit).
+    hull : (K, 2) ndarray, optional
+        Its convex hull, when already computed (`convex_hull`).
+    directions : int, optional
+        Directions sampled for the maximum.
+
+    Returns
+    -------
+    feret_max, feret_min : float
+        Units of ``outline``.
+    ends : tuple of two (2,) ndarray
+        The hull points at the ends of the maximum diameter.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], dtype=float)
+    >>> feret_max, feret_min, _ = feret_diameters(square)
+    >>> round(feret_max, 3), round(feret_min, 3)
+    (14.142, 10.0)
     """
     hull = convex_hull(np.asarray(outline, dtype=float)) if hull is None else hull
     angles = np.linspace(0.0, np.pi, directions, endpoint=False)
@@ -61,11 +120,32 @@ def feret_diameters(outline, *, hull=None, directions=720):
 
 
 def elongation(outline, *, samples=128, feret=None):
-    """Longest chord over the longest chord perpendicular to it (dissertation chapter 2.1.1).
+    """Elongation: the longest chord over the longest chord perpendicular to it (dissertation chapter 2.1.1).
 
     The longest chord is the maximum Feret diameter; perpendicular chords are the segments inside the outline on
     lines at right angles to it, evaluated at every vertex of the outline resampled at ``samples`` points (a chord's
-    length is linear between vertices, so its maximum lies at one). ``feret`` is :func:`feret_diameters`' result.
+    length is linear between vertices, so its maximum lies at one).
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (any length unit).
+    samples : int, optional
+        Points of the resampled outline.
+    feret : tuple, optional
+        `feret_diameters`' result, when already computed.
+
+    Returns
+    -------
+    float
+        Dimensionless, >= 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    >>> round(elongation(np.column_stack([3 * np.cos(t), np.sin(t)])), 2)
+    3.0
     """
     length, _, (p, q) = feret_diameters(outline) if feret is None else feret
     u = (q - p) / length
@@ -94,12 +174,50 @@ def elongation(outline, *, samples=128, feret=None):
 
 
 def circularity(area, perimeter):
-    """4 pi A / P^2 (equation 2.1): 1 for a circle, pi/4 for a square."""
+    """Circularity 4 pi A / P^2 (equation 2.1).
+
+    Parameters
+    ----------
+    area : float
+        Area (length unit squared).
+    perimeter : float
+        Perimeter (the same length unit).
+
+    Returns
+    -------
+    float
+        Dimensionless: 1 for a circle, pi / 4 for a square.
+
+    Examples
+    --------
+    >>> round(circularity(100.0, 40.0), 4)
+    0.7854
+    """
     return float(4.0 * np.pi * area / perimeter ** 2)
 
 
 def roughness(outline, *, hull=None):
-    """Perimeter over convex-hull perimeter (equation 2.5, Janoo 1998): 1 for a convex outline."""
+    """Roughness: perimeter over convex-hull perimeter (equation 2.5, Janoo 1998).
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (any length unit).
+    hull : (K, 2) ndarray, optional
+        Its convex hull, when already computed.
+
+    Returns
+    -------
+    float
+        Dimensionless, >= 1; 1 for a convex outline.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> notched = np.array([[0, 0], [10, 0], [10, 10], [5, 5], [0, 10]], dtype=float)
+    >>> round(roughness(notched), 4)
+    1.1036
+    """
     points = np.asarray(outline, dtype=float)
     hull = convex_hull(points) if hull is None else hull
     return float(polygon_perimeter(points) / polygon_perimeter(hull))
@@ -116,7 +234,29 @@ def _equivalent_polygon(outline, sides):
 
 
 def sukumaran_factors(outline, *, sides=EQUIVALENT_POLYGON_SIDES):
-    """(SF, AF) in percent from one equivalent polygon (see :func:`shape_factor` and :func:`angularity_factor`)."""
+    """Shape and angularity factors (SF, AF) from one equivalent polygon.
+
+    See `shape_factor` and `angularity_factor`, which return one each.
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (any length unit).
+    sides : int, optional
+        Sides of the equivalent polygon (48 by default).
+
+    Returns
+    -------
+    sf, af : float
+        Percent.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    >>> [round(abs(f), 3) for f in sukumaran_factors(np.column_stack([np.cos(t), np.sin(t)]))]
+    [0.0, 0.0]
+    """
     direction, turning = _equivalent_polygon(outline, sides)
     ideal = direction[0] + 2 * np.pi * np.arange(sides) / sides
     alpha = np.degrees(direction - ideal)
@@ -129,29 +269,86 @@ def sukumaran_factors(outline, *, sides=EQUIVALENT_POLYGON_SIDES):
 
 
 def shape_factor(outline, *, sides=EQUIVALENT_POLYGON_SIDES):
-    """Shape factor SF (equation 2.2, Sukumaran & Ashmawy 2001), percent: 0 for a circle, 100 for a flat grain.
+    """Shape factor SF (equation 2.2, Sukumaran & Ashmawy 2001): 0 for a circle, 100 for a flat grain.
 
     The outline becomes an equivalent polygon of ``sides`` equal arc-length sides starting at the point furthest from
     the centroid; the distortion angle of side i is its direction minus that of side i of a circle traversed the same
     way, offset by their median (the offset that minimises the sum). SF = sum |alpha_i| / (N x 45 deg) x 100.
-    The normalisation makes a flat grain 100; a strongly concave outline can exceed it (each |alpha_i| is at most
-    180 deg, so SF is at most 400).
+    A strongly concave outline can exceed 100 (each |alpha_i| is at most 180 deg, so SF is at most 400).
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (any length unit).
+    sides : int, optional
+        Sides of the equivalent polygon.
+
+    Returns
+    -------
+    float
+        Percent.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], dtype=float)
+    >>> round(shape_factor(square), 1)
+    50.0
     """
     return sukumaran_factors(outline, sides=sides)[0]
 
 
 def angularity_factor(outline, *, sides=EQUIVALENT_POLYGON_SIDES):
-    """Angularity factor AF (equation 2.3, Sukumaran & Ashmawy 2001), percent: 0 for a circle.
+    """Angularity factor AF (equation 2.3, Sukumaran & Ashmawy 2001): 0 for a circle.
 
-    With beta_i the interior angles (degrees) of the equivalent polygon (see :func:`shape_factor`),
+    With beta_i the interior angles (degrees) of the equivalent polygon (see `shape_factor`),
     AF = (sum (beta_i - 180)^2 - 360^2 / N) / (3 x 180^2 - 360^2 / N) x 100.
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (any length unit).
+    sides : int, optional
+        Sides of the equivalent polygon.
+
+    Returns
+    -------
+    float
+        Percent.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], dtype=float)
+    >>> round(angularity_factor(square), 2)
+    31.43
     """
     return sukumaran_factors(outline, sides=sides)[1]
 
 
 def inscribed_circle_radius(mask):
-    """Radius (pixels) of the largest circle inside the mask: the largest distance to a background pixel centre,
-    less half a pixel (the boundary lies half-way between pixel centres)."""
+    """Radius of the largest circle inside a mask: the largest distance to a background pixel centre, less half a
+    pixel (the boundary lies half-way between pixel centres).
+
+    Parameters
+    ----------
+    mask : (H, W) bool array_like
+        The grain.
+
+    Returns
+    -------
+    float
+        Pixels.
+
+    Examples
+    --------
+    A digitised disc of radius 20 (its nearest background pixel centre is 20.02 away, diagonally):
+
+    >>> import numpy as np
+    >>> yy, xx = np.mgrid[:61, :61]
+    >>> round(inscribed_circle_radius((xx - 30) ** 2 + (yy - 30) ** 2 <= 20 ** 2), 1)
+    19.5
+    """
 
     largest = snap_to_lattice(raw_distance(np.pad(mask, 1)).max())  # snap only the maximum: this is a hot path
     return float(largest - 0.5)
@@ -168,16 +365,43 @@ def _circle_radius(points):
 
 def corner_radii(outline, inscribed_radius, *, smoothing=0.1, min_smoothing_px=6.0, min_turning_deg=10.0,
                  min_sharpness=1.25):
-    """Radii (pixels) of the corners of an outline, after Wadell (1932) as automated by Zheng & Hryciw (2015).
+    """Radii of the corners of an outline, after Wadell (1932) as automated by Zheng & Hryciw (2015).
 
     Corners are found on the outline resampled every pixel and smoothed along its length by a Gaussian of
     ``smoothing`` x the inscribed radius, at least ``min_smoothing_px`` (the pixel staircase makes curvature noisy;
     this much smoothing brings its spread on a digitised disc to about 5 %). A corner is a run of convex points whose
-    curvature radius is below the inscribed radius and that turns the outline by at least ``min_turning_deg``
-    (shorter runs are pixel noise), and whose peak curvature is at least ``min_sharpness`` / inscribed radius (the
-    margin over the curvature noise: a corner of radius above 0.8 R counts as no corner). Its radius is that of the circle fitted (least squares) to the *unsmoothed*
-    points of its core, where the smoothed curvature exceeds half the run's peak: the smoothing spreads a corner but
-    does not move its middle. Radii are capped at the inscribed radius.
+    curvature radius is below the inscribed radius, that turns the outline by at least ``min_turning_deg`` (shorter
+    runs are pixel noise), and whose peak curvature is at least ``min_sharpness`` / inscribed radius (a corner of
+    radius above 0.8 R counts as no corner). Its radius is that of the circle fitted (least squares) to the
+    *unsmoothed* points of its core, where the smoothed curvature exceeds half the run's peak: the smoothing spreads
+    a corner but does not move its middle. Radii are capped at the inscribed radius.
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (pixels).
+    inscribed_radius : float
+        The grain's inscribed circle radius (pixels, `inscribed_circle_radius`).
+    smoothing, min_smoothing_px, min_turning_deg, min_sharpness : float, optional
+        The corner criteria above.
+
+    Returns
+    -------
+    (K,) ndarray
+        Corner radii (pixels); empty for a circle or an outline without corners.
+
+    Examples
+    --------
+    A 100-pixel square with corners rounded to 10 pixels:
+
+    >>> import numpy as np
+    >>> t = np.linspace(0, np.pi / 2, 60)
+    >>> arc = np.column_stack([10 * np.cos(t), 10 * np.sin(t)])
+    >>> corners = [arc + [40, 40], arc @ [[0, 1], [-1, 0]] + [-40, 40], -arc + [-40, -40],
+    ...            arc @ [[0, -1], [1, 0]] + [40, -40]]
+    >>> radii = corner_radii(np.vstack(corners), 50.0)
+    >>> len(radii), [round(r) for r in radii]
+    (4, [10, 10, 10, 10])
     """
     points = resample_closed(oriented(np.asarray(outline, dtype=float)), spacing=1.0)
     if len(points) < 16:
@@ -211,9 +435,30 @@ def corner_radii(outline, inscribed_radius, *, smoothing=0.1, min_smoothing_px=6
 
 
 def wadell_roundness(outline, inscribed_radius, **options):
-    """Wadell roundness: mean corner radius over the inscribed circle radius, in (0, 1]; 1 without corners.
+    """Wadell roundness: mean corner radius over the inscribed circle radius.
 
-    Returns (roundness, number of corners). Options go to :func:`corner_radii`.
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (pixels).
+    inscribed_radius : float
+        Pixels.
+    **options
+        Passed to `corner_radii`.
+
+    Returns
+    -------
+    roundness : float
+        Dimensionless, in (0, 1]; 1 without corners.
+    corners : int
+        Corners found.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    >>> wadell_roundness(np.column_stack([50 * np.cos(t), 50 * np.sin(t)]), 50.0)
+    (1.0, 0)
     """
     radii = corner_radii(outline, inscribed_radius, **options)
     if radii.size == 0:
@@ -222,12 +467,35 @@ def wadell_roundness(outline, inscribed_radius, **options):
 
 
 def divider_perimeters(outline, steps, *, oversampling=4, reach=3):
-    """Perimeter estimates of the structured walk (Richardson's divider) for each step length (pixels).
+    """Perimeters of the structured walk (Richardson's divider), one per step length.
 
     From the first point, each stride goes to the first outline point at a straight distance >= the step; the
     outline is resampled every step / ``oversampling``, so a stride is the step plus at most that much, and its true
     length is summed. A stride is sought within ``reach`` steps of arc length (further only at hairpin bends, where
     the stride ends at ``reach`` steps). The final partial stride back to the start is added.
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (pixels, or any length unit).
+    steps : sequence of float
+        Divider step lengths (units of ``outline``).
+    oversampling : int, optional
+        Resampled points per step.
+    reach : int, optional
+        Steps of arc length within which a stride is sought.
+
+    Returns
+    -------
+    (len(steps),) ndarray
+        Perimeters (units of ``outline``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
+    >>> (divider_perimeters(np.column_stack([100 * np.cos(t), 100 * np.sin(t)]), [2.0, 20.0]) / (200 * np.pi)).round(3)
+    array([1.   , 0.997])
     """
     from numpy.lib.stride_tricks import sliding_window_view
 
@@ -266,10 +534,32 @@ def _line_fit(x, y):
 def fractal_dimension(outline, *, feret_max=None, steps=None, count=10):
     """Divider fractal dimension (Mandelbrot 1967; Orford & Whalley 1983; equation 2.7: FD = 1 - slope).
 
-    Steps run geometrically from 2 pixels to a fifth of the maximum Feret diameter unless given. Returns a dict:
-    ``fd`` over all steps; ``fd_textural`` (small steps) and ``fd_structural`` (large steps) from the two-line fit
-    with the least squared error, with the break ``break_ratio`` = step at the break / max Feret (T_r); the steps and
-    perimeters themselves for the M-R plot.
+    Steps run geometrically from 2 pixels to a fifth of the maximum Feret diameter unless given.
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (pixels).
+    feret_max : float, optional
+        Its maximum Feret diameter (pixels), when already computed.
+    steps : sequence of float, optional
+        Divider steps (pixels).
+    count : int, optional
+        Number of default steps.
+
+    Returns
+    -------
+    dict
+        ``fd`` over all steps; ``fd_textural`` (small steps) and ``fd_structural`` (large steps) from the two-line
+        fit with the least squared error, with ``break_ratio`` = step at the break / maximum Feret (T_r); and the
+        ``steps`` and ``perimeters`` themselves, for the Mandelbrot-Richardson plot. Dimensions are dimensionless.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
+    >>> round(fractal_dimension(np.column_stack([100 * np.cos(t), 100 * np.sin(t)]))["fd"], 3)
+    1.003
     """
     points = np.asarray(outline, dtype=float)
     if feret_max is None:
@@ -296,8 +586,28 @@ def fractal_dimension(outline, *, feret_max=None, steps=None, count=10):
 
 
 def erosion_dilation_texture(mask, *, cycles=1):
-    """Surface texture ST (equation 2.13, Masad et al. 1999), percent: area lost by ``cycles`` erosions followed by
-    as many dilations (3 x 3 cross), over the original area."""
+    """Surface texture ST (equation 2.13, Masad et al. 1999): the area lost by ``cycles`` erosions followed by as
+    many dilations (3 x 3 cross), over the original area.
+
+    Parameters
+    ----------
+    mask : (H, W) bool array_like
+        The grain.
+    cycles : int, optional
+        Erosions (and dilations).
+
+    Returns
+    -------
+    float
+        Percent.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.ones((20, 20), dtype=bool)
+    >>> round(erosion_dilation_texture(square), 2)
+    1.0
+    """
     padded = np.pad(mask, cycles + 1)
     opened = ndimage.binary_dilation(ndimage.binary_erosion(padded, iterations=cycles), iterations=cycles)
     a1 = padded.sum()

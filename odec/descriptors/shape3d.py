@@ -1,6 +1,6 @@
 """3D shape descriptors (dissertation chapter 2.1.2) on voxel masks; pure functions, lengths in voxels.
 
-The surface is the 0.5 iso-surface (marching cubes) of the mask blurred by :data:`SURFACE_BLUR_VOX`. Its area
+The surface is the 0.5 iso-surface (marching cubes) of the mask blurred by `SURFACE_BLUR_VOX`. Its area
 bias, measured: +0.0 to +0.2 % on spheres of radius 25-50 voxels, -2.2 % at radius 10, -2.9 % on a 60-voxel cube
 (whose edges it rounds: Wadell sphericity 0.830 against the exact 0.806). Marching cubes on the raw mask would
 overestimate a sphere's area by 8.8 % (the staircase) and be exact on the cube's faces.

@@ -56,7 +56,7 @@ def oriented(points):
 def trace_outline(mask):
     """The grain's outline (M, 2) in pixel units, x = column, y = row, positive signed area.
 
-    The 0.5 iso-line of the mask blurred by :data:`OUTLINE_BLUR_PX` (marching squares): sub-pixel, without the
+    The 0.5 iso-line of the mask blurred by `OUTLINE_BLUR_PX` (marching squares): sub-pixel, without the
     staircase of the pixel edges. Where the blur would cut a neck one or two pixels thin (the blurred grain falls
     apart in pieces), the blur is halved, and at last the raw mask's outline is traced (8-connected), so the
     outline always goes round the whole grain. ``mask`` must hold one grain with background all round.

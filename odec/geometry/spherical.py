@@ -1,6 +1,6 @@
 """Spherical-harmonic expansion of a grain surface, R(theta, phi) about its centroid (chapter 2.1.2.1).
 
-Same convention as :mod:`odec.geometry.harmonics` (VCCTL): r = Re sum a_nm Y_n^m with scipy's orthonormal
+Same convention as `odec.geometry.harmonics` (VCCTL): r = Re sum a_nm Y_n^m with scipy's orthonormal
 ``sph_harm_y`` (Condon-Shortley phase), theta the polar angle from the third array axis, phi the azimuth from the
 first. Real r means a_{n,-m} = (-1)^m conj(a_nm), so the fit solves for a_n0 and the real and imaginary parts of
 a_nm (m > 0): (degree + 1)^2 unknowns, by least squares on surface points.

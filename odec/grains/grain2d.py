@@ -225,7 +225,7 @@ def read_grey_image(path):
 
 def segment_grains(image, pixel_size_mm, *, source="image", threshold=None, polarity="auto", clean_radius=1,
                    min_pixels=MIN_GRAIN_PIXELS, keep_border=False):
-    """Threshold, clean, fill and label a grey image; return a :class:`SegmentedImage`.
+    """Threshold, clean, fill and label a grey image; return a `SegmentedImage`.
 
     Parameters
     ----------
@@ -311,7 +311,7 @@ def segment_grains(image, pixel_size_mm, *, source="image", threshold=None, pola
 
 
 def grains_from_image(path, pixel_size_mm, **options):
-    """Read an image file and segment it (see :func:`segment_grains` for the options)."""
+    """Read an image file and segment it (see `segment_grains` for the options)."""
     image = read_grey_image(path)
     return segment_grains(image, pixel_size_mm, source=Path(path).name, **options)
 

@@ -141,7 +141,7 @@ def read_ct_stack(path):
 
 def segment_volume(volume, voxel_size_mm, *, source="volume", threshold=None, polarity="auto", clean_radius=1,
                    split=True, split_depth=2.0, min_voxels=MIN_GRAIN_VOXELS, keep_border=False, progress=None):
-    """Threshold, clean, fill, label and split a CT volume; return a :class:`SegmentedVolume`.
+    """Threshold, clean, fill, label and split a CT volume; return a `SegmentedVolume`.
 
     ``split_depth`` (voxels): touching grains are split where the distance transform has separate maxima at least
     this much higher than the saddle between them (h-maxima markers, then a watershed of the distance map).
@@ -235,7 +235,7 @@ def _watershed_split(foreground, labels, depth):
 
 
 def grains_from_ct(path, voxel_size_mm, **options):
-    """Read a CT stack (file or folder of slices) and segment it (see :func:`segment_volume`)."""
+    """Read a CT stack (file or folder of slices) and segment it (see `segment_volume`)."""
     return segment_volume(read_ct_stack(path), voxel_size_mm, source=Path(path).name, **options)
 
 

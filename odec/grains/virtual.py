@@ -126,7 +126,7 @@ class ShapeModel:
 
 
 def virtual_grains(model, count, *, seed=0):
-    """``count`` coefficient dicts drawn from a :class:`ShapeModel` (seeded, reproducible)."""
+    """``count`` coefficient dicts drawn from a `ShapeModel` (seeded, reproducible)."""
     n = positive_integer("number of virtual grains", count)
     rng = np.random.default_rng(seed)
     return [model.draw(rng) for _ in range(n)]

@@ -2,8 +2,8 @@
 
 Chapter 5.3: when a sand shows no relationship between grain size and grain shape, shapes may be drawn at random
 irrespective of size; when it does, each size class takes the shapes of grains of that size. odec decides from the
-sample's own described grains (at least :data:`MIN_GRAINS_FOR_VERDICT`, the size-shape regressions of
-:func:`odec.stats.size_shape_verdict`); with fewer it assumes no relationship, as the dissertation found for all six
+sample's own described grains (at least `MIN_GRAINS_FOR_VERDICT`, the size-shape regressions of
+`odec.stats.size_shape_verdict`); with fewer it assumes no relationship, as the dissertation found for all six
 sands it tested (table 5.5), and says so.
 """
 
@@ -36,7 +36,7 @@ def slug(text):
 
 
 def grain_shape(row, name):
-    """A library clump row -> a normalised :class:`odec.shear.setup.GrainShape`."""
+    """A library clump row -> a normalised `odec.shear.setup.GrainShape`."""
     from ..clumps.shapes import GrainShape
 
     spheres = row["spheres"]
@@ -70,7 +70,7 @@ def size_shape_of(library, sample_id, dimension):
 def draw_assembly(library, sample, n_classes, *, dimension=3, shapes=8, seed=1, coverage=None):
     """Choose up to ``shapes`` clumps of ``sample`` for a gradation of ``n_classes`` size classes (seeded).
 
-    Returns an :class:`Assembly`. ``coverage`` keeps only clumps made for that coverage target.
+    Returns an `Assembly`. ``coverage`` keeps only clumps made for that coverage target.
     """
     from ..clumps.shapes import GrainMixture
 

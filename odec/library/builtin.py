@@ -1,7 +1,7 @@
 """The sands the dissertation tabulates, typed in as printed, each value traceable to its table.
 
 One canonical name per sand (table 3.1's, the collection table); later tables use short or longer names, mapped by
-:data:`ALIASES`. Where two tables disagree both values are kept, each with its table (``SampleFact`` rows); the
+`ALIASES`. Where two tables disagree both values are kept, each with its table (``SampleFact`` rows); the
 sample's own D50/D10/Cu are table 3.1's. Red Sea Dune is the one real conflict: table 3.1 prints D50 0.900, D10
 0.600, Cu 1.550, table 7.4 prints 0.44, 0.28, 1.79.
 """
@@ -147,14 +147,14 @@ def canonical_name(name):
 
 
 def builtin_samples():
-    """Every sand of table 3.1 as a :class:`BuiltinSample`."""
+    """Every sand of table 3.1 as a `BuiltinSample`."""
     return [BuiltinSample(name, location, _ORIGIN.get(name, "beach" if "Beach" in name else "not stated"),
                           d50, d10, cu, "table 3.1")
             for name, d50, d10, cu, location in _TABLE_3_1]
 
 
 def builtin_facts():
-    """Every other number tables 5.2, 5.3, 5.4 and 7.4 print about a sample, as :class:`SampleFact` rows."""
+    """Every other number tables 5.2, 5.3, 5.4 and 7.4 print about a sample, as `SampleFact` rows."""
     facts = []
     for name, size in _TABLE_5_2:
         facts.append(SampleFact(canonical_name(name), "sample_size", float(size), "table 5.2"))

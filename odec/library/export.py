@@ -1,6 +1,6 @@
 """What ``odec library export`` and ``export-clump`` write: tables of the library, and one clump for LIGGGHTS.
 
-:func:`library_tables` is pure (DataFrames from an open library); the writers put them on disk atomically, as CSV
+`library_tables` is pure (DataFrames from an open library); the writers put them on disk atomically, as CSV
 files or one Excel workbook (openpyxl, optional) laid out like the dissertation's spreadsheet: one sheet per table.
 """
 

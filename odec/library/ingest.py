@@ -178,7 +178,7 @@ def analyse_grain(grain, dimension, settings):
 
 
 def add_files(library, sample, paths, settings=None, *, workers=1, progress=None, create_sample=None):
-    """Add the grains of ``paths`` to ``sample``; returns an :class:`AddReport`.
+    """Add the grains of ``paths`` to ``sample``; returns an `AddReport`.
 
     ``create_sample``: a dict of sample fields (location, d50_mm, ...) to create the sample if it does not exist;
     without it an unknown sample is an error. ``progress(done, total, message)`` is called as grains finish.

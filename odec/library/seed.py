@@ -9,7 +9,7 @@ from .builtin import ALIASES, builtin_facts, builtin_samples
 
 def clump_row(shape, *, sample, method, settings, settings_sha256, coverage_target, coverage_achieved, source,
               equivalent_diameter_mm=None):
-    """A clump as the library stores it, from a normalised :class:`odec.shear.setup.GrainShape`."""
+    """A clump as the library stores it, from a normalised `odec.shear.setup.GrainShape`."""
     spheres = [[float(x), float(y), float(z), float(r)] for (x, y, z), r in zip(shape.centres, shape.radii)]
     return {"sample": sample, "dimension": shape.dimension, "method": method, "settings": settings,
             "settings_sha256": settings_sha256, "coverage_target": coverage_target,
@@ -21,7 +21,7 @@ def clump_row(shape, *, sample, method, settings, settings_sha256, coverage_targ
 
 @functools.lru_cache(maxsize=1)
 def builtin_rows():
-    """{"samples": [...], "aliases": {...}, "facts": [...], "clumps": [...]} for :meth:`ShapeLibrary._seed_builtin`."""
+    """{"samples": [...], "aliases": {...}, "facts": [...], "clumps": [...]} for `ShapeLibrary._seed_builtin`."""
     from ..clumps.shapes import GrainShape
 
     facts = builtin_facts()

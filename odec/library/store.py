@@ -200,7 +200,7 @@ def settings_hash(settings):
 class ShapeLibrary:
     """An open library file. ``readonly=True`` opens it without write access (and without creating it).
 
-    Use as a context manager, or call :meth:`close`.
+    Use as a context manager, or call `close`.
     """
 
     def __init__(self, path=None, *, readonly=False):
@@ -390,7 +390,7 @@ class ShapeLibrary:
     def insert_grain(self, sample_id, record):
         """Insert a grain with its descriptors and clump in one transaction; returns (grain id, what was new).
 
-        ``record`` is an :class:`odec.library.ingest.GrainRecord`. A grain already present (same sample, source,
+        ``record`` is an `odec.library.ingest.GrainRecord`. A grain already present (same sample, source,
         region and load settings) keeps its row; only its missing descriptors or clump are added.
         """
         added = []
@@ -549,7 +549,7 @@ def _statements(script):
 
 
 def open_library(path, *, write):
-    """Open the library at ``path`` (default: :func:`odec.library.store.default_library_path`).
+    """Open the library at ``path`` (default: `odec.library.store.default_library_path`).
 
     Reading never needs write access: an existing file is opened read-only; a missing one is created with the
     built-in data when its folder is writable, and otherwise the built-in data is served from memory.

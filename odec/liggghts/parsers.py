@@ -4,7 +4,7 @@ They need no run and no binary: each takes a path (or text) and returns pandas D
 (a dump frame with fewer rows than it announced, a history row with a missing column, a last line without its
 newline) raises ParseError naming the file and line; nothing is silently shortened. A file cut exactly between two
 records reads as the records it holds: whoever knows how many there should be checks the count
-(:func:`odec.shear.run.read_shear_test` does, exactly).
+(`odec.shear.run.read_shear_test` does, exactly).
 """
 
 import gzip

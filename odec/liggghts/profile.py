@@ -139,7 +139,7 @@ class LiggghtsProfile:
 
         Writes ``log.liggghts`` (LIGGGHTS' log), ``screen.txt`` (everything the binary printed) and updates
         ``run.json`` (status, version, seconds). ``progress(steps_done, total_steps, state)`` is called as thermo rows
-        and stage lines arrive, with ``state`` a :class:`RunProgress`.
+        and stage lines arrive, with ``state`` a `RunProgress`.
         Raises LiggghtsRunError on any failure; returns a RunOutcome otherwise.
         """
         run_dir = Path(run_dir)
@@ -213,7 +213,7 @@ class LiggghtsProfile:
 
 
 def _accepts_state(callback):
-    """Whether ``callback`` takes a third argument (the :class:`RunProgress`); plain ``(step, total)`` callbacks
+    """Whether ``callback`` takes a third argument (the `RunProgress`); plain ``(step, total)`` callbacks
     are still served."""
     try:
         parameters = inspect.signature(callback).parameters.values()

@@ -94,7 +94,7 @@ def peak_state(displacement_mm, tau_kpa):
 
 def strength_summary(history):
     """Peak shear stress, residual (mean over the last 20 % of displacement), mean normal stress, dilation angle,
-    and whether the peak was reached (:func:`peak_state`).
+    and whether the peak was reached (`peak_state`).
 
     The dilation angle is the steepest slope of height change against shear displacement, each slope fitted by
     least squares over a window of 10 % of the displacement (positive when the sample dilates).

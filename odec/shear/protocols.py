@@ -46,7 +46,7 @@ def series(k_a, k_b):
 class Protocol:
     """A named protocol: settings per dimension, the campaign grid it was defined with, and shear distances.
 
-    ``settings[d]`` holds :class:`~odec.shear.setup.ShearSettings` fields for the ``d``-D test;
+    ``settings[d]`` holds `ShearSettings` fields for the ``d``-D test;
     ``shear_mm[d]`` gives the shear displacement (mm) for (rounded, angular) grains, or is absent for the
     settings' default (a fraction of the box length).
     """
@@ -114,7 +114,7 @@ PROTOCOLS = {
 
 
 def get_protocol(name):
-    """The :class:`Protocol` called ``name``; an unknown name is refused with the known ones."""
+    """The `Protocol` called ``name``; an unknown name is refused with the known ones."""
     try:
         return PROTOCOLS[name]
     except (KeyError, TypeError):

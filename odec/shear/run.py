@@ -64,7 +64,7 @@ class ShearTestResult:
 
     @property
     def rejection(self):
-        """Why this test may not enter an envelope ("" when it may): see :func:`analysis.acceptance`."""
+        """Why this test may not enter an envelope ("" when it may): see `analysis.acceptance`."""
         return analysis.acceptance(self.summary, sigma_target_kpa=self.sigma_kpa, steady=self.steady)
 
     @property
@@ -247,7 +247,7 @@ def run_shear_jobs(jobs, *, workers=None, profile=None, timeout=None, progress=N
 
     Jobs are started in the order given, so put the longest first. If any test fails, the others still finish and
     the first failure is raised afterwards (its message names its run directory). ``progress`` is a
-    :class:`~odec.liggghts.profile.ProgressBoard` (or None).
+    `ProgressBoard` (or None).
     """
     profile = profile or LiggghtsProfile()
     workers = workers or min(len(jobs), os.cpu_count() or 1)

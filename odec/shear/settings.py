@@ -1,14 +1,14 @@
 """The settings of a direct shear test, and their schema.
 
 Each setting's name, unit, default, allowed range and help are written once, as the metadata of a
-:class:`ShearSettings` field. From that one place come:
+`ShearSettings` field. From that one place come:
 
-- the checks :class:`ShearSettings` makes of its own values (:func:`check_setting`);
+- the checks `ShearSettings` makes of its own values (`check_setting`);
 - the command-line options of ``odec shear`` and ``odec demo`` (``option``);
 - the keys of a campaign file's ``[contact]``, ``[numerics]`` and ``[loading]`` tables, and the ranges its
   ``[box]`` keys are checked against (``table`` and ``key``).
 
-``SETTINGS`` maps each field name to its :class:`Setting`.
+``SETTINGS`` maps each field name to its `Setting`.
 """
 
 import math
@@ -74,7 +74,7 @@ class Setting:
 
 
 def _setting(default=None, *, kind, unit="", help, factory=None, **schema):
-    """A ShearSettings field whose metadata is its :class:`Setting` (named later, from the field's name)."""
+    """A ShearSettings field whose metadata is its `Setting` (named later, from the field's name)."""
     metadata = {"setting": dict(kind=kind, unit=unit, help=help, **schema)}
     if factory is not None:
         return field(default_factory=factory, metadata=metadata)

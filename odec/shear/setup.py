@@ -68,7 +68,7 @@ def derive(settings, shape):
     """Time step, shear velocity (inertial number) and box heights.
 
     The time step is ``timestep_fraction`` of the Rayleigh time of the smallest sub-sphere under Hertz contacts,
-    and of :func:`linear_critical_timestep` (from the grains' masses and inertia) under ``hooke/stiffness``."""
+    and of `linear_critical_timestep` (from the grains' masses and inertia) under ``hooke/stiffness``."""
     sizes = np.asarray(settings.gradation.sizes_mm) * 1e-3
     fractions = settings.gradation.number_fractions(shape.volume)
     mean_volume = float(np.sum(fractions * shape.volume * sizes ** 3))
@@ -152,8 +152,8 @@ class SampleSize:
 
 
 def sample_size(settings, shape):
-    """The :class:`SampleSize` of a test: the box and the estimated sample height against the longest dimension of
-    the largest grains (:attr:`GrainShape.longest_extent` times the largest size class)."""
+    """The `SampleSize` of a test: the box and the estimated sample height against the longest dimension of
+    the largest grains (`GrainShape.longest_extent` times the largest size class)."""
     largest = shape.longest_extent * max(settings.gradation.sizes_mm)
     width = settings.box_length_mm if settings.dimension == 2 else min(settings.box_length_mm, settings.box_width_mm)
     height = derive(settings, shape).estimated_height_m * 1e3
@@ -209,7 +209,7 @@ def linear_critical_timestep(settings, shape):
     """Critical time step (s) of linear springs on the lightest grain: 2 sqrt(m_eff / k), the stability limit of
     the velocity-Verlet scheme for one spring.
 
-    ``m_eff`` is :func:`smallest_contact_mass` of the smallest size class (each shape of a mixture). Grain pairs
+    ``m_eff`` is `smallest_contact_mass` of the smallest size class (each shape of a mixture). Grain pairs
     halve it; walls are immovable. The smaller of the grain-grain (stiffness kn) and grain-wall (wall kn) limits
     is returned; ``timestep_fraction`` of it leaves room for a grain's several contacts at once.
     """
@@ -383,7 +383,7 @@ def _narrowest_subsphere_mm(settings, shape):
 
 def box_gap_mm(settings, shape):
     """The gap (mm) of this test: ``gap_mm`` if given (refused when a sub-sphere could slip into it), else
-    :func:`default_gap_mm`. A campaign gives every material the same ``gap_mm``."""
+    `default_gap_mm`. A campaign gives every material the same ``gap_mm``."""
     if settings.gap_mm is None:
         return default_gap_mm(settings, shape)
     narrowest = _narrowest_subsphere_mm(settings, shape)
@@ -525,7 +525,7 @@ def run_key(settings, shape, inputs=None):
     Anything that changes what LIGGGHTS reads (a template, a module constant such as the servo gain or the skin,
     the grain shape) changes the key, so a campaign never takes an older run's results for this one.
     ``parameters.json`` (odec's record of the run) and the copied source clump are not read by LIGGGHTS and do
-    not count. ``inputs`` is the run's :class:`ShearInputSet` when already made.
+    not count. ``inputs`` is the run's `ShearInputSet` when already made.
     """
     inputs = inputs if inputs is not None else make_input_set(settings, shape)
     files = {name: hashlib.sha256(text.encode()).hexdigest() for name, text in sorted(inputs.files.items())
