@@ -16,19 +16,73 @@ OUTLINE_BLUR_PX = 1.0
 
 
 def polygon_area(points):
-    """Signed area of a closed polygon (positive when counter-clockwise in x-y)."""
+    """Signed area of a closed polygon (shoelace formula).
+
+    Parameters
+    ----------
+    points : (M, 2) ndarray
+        Closed polygon, x and y (any length unit L); the last vertex joins the first.
+
+    Returns
+    -------
+    float
+        L^2; positive when the polygon runs counter-clockwise in x-y.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], dtype=float)
+    >>> polygon_area(square), polygon_area(square[::-1])
+    (4.0, -4.0)
+    """
     x, y = points[:, 0], points[:, 1]
     return 0.5 * float(np.dot(x[:-1], y[1:]) - np.dot(y[:-1], x[1:]) + x[-1] * y[0] - y[-1] * x[0])
 
 
 def polygon_perimeter(points):
-    """Length of a closed polygon."""
+    """Length of a closed polygon.
+
+    Parameters
+    ----------
+    points : (M, 2) ndarray
+        Closed polygon, x and y (any length unit L); the last vertex joins the first.
+
+    Returns
+    -------
+    float
+        L.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], dtype=float)
+    >>> polygon_perimeter(square)
+    8.0
+    """
     step = np.diff(points, axis=0, append=points[:1])
     return float(np.hypot(step[:, 0], step[:, 1]).sum())
 
 
 def polygon_centroid(points):
-    """Area centroid (x, y) of a closed polygon."""
+    """Area centroid of a closed polygon.
+
+    Parameters
+    ----------
+    points : (M, 2) ndarray
+        Closed polygon, x and y (any length unit L); the last vertex joins the first.
+
+    Returns
+    -------
+    (2,) ndarray
+        x and y (L).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], dtype=float)
+    >>> polygon_centroid(square).tolist()
+    [1.0, 1.0]
+    """
     x, y = points[:, 0], points[:, 1]
     xn, yn = np.roll(x, -1), np.roll(y, -1)
     cross = x * yn - xn * y
@@ -37,7 +91,27 @@ def polygon_centroid(points):
 
 
 def polygon_second_moments(points):
-    """Central second moments (Ixx, Iyy, Ixy) of the area of a closed polygon: integrals of x^2, y^2, xy."""
+    """Central second moments of the area of a closed polygon: the integrals of x^2, y^2 and xy about its centroid.
+
+    Parameters
+    ----------
+    points : (M, 2) ndarray
+        Closed polygon, x and y (any length unit L); the last vertex joins the first.
+
+    Returns
+    -------
+    ixx, iyy, ixy : float
+        L^4 (signs follow the polygon's orientation; positive for a counter-clockwise one).
+
+    Examples
+    --------
+    A 4 x 2 rectangle: b h^3 / 12 about each axis.
+
+    >>> import numpy as np
+    >>> rectangle = np.array([[0, 0], [4, 0], [4, 2], [0, 2]], dtype=float)
+    >>> [round(float(m), 4) for m in polygon_second_moments(rectangle)]
+    [10.6667, 2.6667, 0.0]
+    """
     c = polygon_centroid(points)
     x, y = (points - c).T
     xn, yn = np.roll(x, -1), np.roll(y, -1)
@@ -49,17 +123,57 @@ def polygon_second_moments(points):
 
 
 def oriented(points):
-    """The polygon with positive signed area (reversed if needed)."""
+    """The polygon with positive signed area: itself, or its vertices reversed.
+
+    Parameters
+    ----------
+    points : (M, 2) ndarray
+        Closed polygon, x and y (any length unit L); the last vertex joins the first.
+
+    Returns
+    -------
+    (M, 2) ndarray
+        Counter-clockwise in x-y.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], dtype=float)
+    >>> polygon_area(oriented(square[::-1]))
+    4.0
+    """
     return points if polygon_area(points) > 0 else points[::-1].copy()
 
 
 def trace_outline(mask):
-    """The grain's outline (M, 2) in pixel units, x = column, y = row, positive signed area.
+    """The grain's outline: the 0.5 iso-line (marching squares) of its mask blurred by `OUTLINE_BLUR_PX`.
 
-    The 0.5 iso-line of the mask blurred by `OUTLINE_BLUR_PX` (marching squares): sub-pixel, without the
-    staircase of the pixel edges. Where the blur would cut a neck one or two pixels thin (the blurred grain falls
-    apart in pieces), the blur is halved, and at last the raw mask's outline is traced (8-connected), so the
-    outline always goes round the whole grain. ``mask`` must hold one grain with background all round.
+    Sub-pixel, without the staircase of the pixel edges. Where the blur would cut a neck one or two pixels thin
+    (the blurred grain falls apart in pieces), the blur is halved, and at last the raw mask's outline is traced
+    (8-connected), so the outline always goes round the whole grain.
+
+    Parameters
+    ----------
+    mask : (H, W) bool array_like
+        One grain, with background all round.
+
+    Returns
+    -------
+    (M, 2) ndarray
+        The outline in pixels, x = column and y = row, with positive signed area.
+
+    Raises
+    ------
+    InputError
+        When the mask is empty or its outline has fewer than 3 points.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> yy, xx = np.mgrid[:81, :81]
+    >>> outline = trace_outline((xx - 40) ** 2 + (yy - 40) ** 2 <= 30 ** 2)
+    >>> round(polygon_perimeter(outline) / (2 * np.pi * 30), 2)
+    1.0
     """
     from skimage.measure import find_contours
 
@@ -83,9 +197,29 @@ def trace_outline(mask):
 
 
 def resample_closed(points, count=None, *, spacing=None, start=0):
-    """``count`` points (or points every ``spacing``) equally spaced along the closed polygon's arc length.
+    """Points equally spaced along a closed polygon's arc length.
 
-    ``start`` is the index of the polygon vertex where the resampled outline begins.
+    Parameters
+    ----------
+    points : (M, 2) ndarray
+        Closed polygon, x and y (any length unit L); the last vertex joins the first.
+    count : int, optional
+        Number of points; or else
+    spacing : float, optional
+        Their spacing along the arc (L); at least 8 points.
+    start : int, optional
+        Index of the polygon vertex where the resampled outline begins.
+
+    Returns
+    -------
+    (count, 2) ndarray
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], dtype=float)
+    >>> resample_closed(square, 8).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0], [0.0, 2.0], [0.0, 1.0]]
     """
     points = np.roll(points, -int(start), axis=0)
     closed = np.vstack([points, points[:1]])
@@ -99,15 +233,59 @@ def resample_closed(points, count=None, *, spacing=None, start=0):
 
 
 def convex_hull(points):
-    """Vertices of the convex hull of ``points``, in order."""
+    """Vertices of the convex hull of a set of points, in order.
+
+    Parameters
+    ----------
+    points : (M, 2) ndarray
+        Points (L).
+
+    Returns
+    -------
+    (K, 2) ndarray
+        Hull vertices, counter-clockwise.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> notched = np.array([[0, 0], [2, 0], [2, 2], [1, 1], [0, 2]], dtype=float)
+    >>> len(convex_hull(notched))
+    4
+    """
     from scipy.spatial import ConvexHull
 
     return points[ConvexHull(points).vertices]
 
 
 def rasterize_polygon(rows, cols, shape):
-    """Boolean mask of the pixels whose centres lie inside the closed polygon (rows, cols): an even-odd scanline fill
-    in O(pixels + crossings), where testing every pixel against every edge would take minutes on fine outlines."""
+    """Mask of the pixels whose centres lie inside a closed polygon: an even-odd scanline fill in O(pixels +
+    crossings), where testing every pixel against every edge would take minutes on fine outlines.
+
+    Parameters
+    ----------
+    rows, cols : (M,) array_like
+        The polygon's vertices, in pixel rows and columns.
+    shape : (int, int)
+        The mask's shape.
+
+    Returns
+    -------
+    (H, W) bool ndarray
+
+    Raises
+    ------
+    InputError
+        When the outline is not a closed simple polygon (an odd number of crossings on some row).
+
+    Examples
+    --------
+    >>> rasterize_polygon([0.5, 0.5, 3.5, 3.5], [0.5, 4.5, 4.5, 0.5], (5, 6)).astype(int)
+    array([[0, 0, 0, 0, 0, 0],
+           [0, 1, 1, 1, 1, 0],
+           [0, 1, 1, 1, 1, 0],
+           [0, 1, 1, 1, 1, 0],
+           [0, 0, 0, 0, 0, 0]])
+    """
     r0, c0 = np.asarray(rows, dtype=float), np.asarray(cols, dtype=float)
     r1, c1 = np.roll(r0, -1), np.roll(c0, -1)
     low, high = np.minimum(r0, r1), np.maximum(r0, r1)
