@@ -22,11 +22,15 @@ class LiggghtsRunError(OdecError, RuntimeError):
         The run directory, kept for inspection.
     reason : str
         The ERROR line, "interrupted", "timed out" or "N particles lost".
+    seconds, last_step : float, int or None
+        How long the binary ran and the last step it reported, when it ran at all.
     """
 
-    def __init__(self, reason, run_dir):
+    def __init__(self, reason, run_dir, *, seconds=None, last_step=None):
         self.reason = reason
         self.run_dir = run_dir
+        self.seconds = seconds
+        self.last_step = last_step
         super().__init__(f"LIGGGHTS run failed: {reason} (run directory: {run_dir})")
 
 

@@ -13,3 +13,4 @@ def test_imports_follow_the_declared_layers():
                           cwd=REPO, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     assert "odec layers KEPT" in proc.stdout
+    assert "campaign runner without slurm KEPT" in proc.stdout and "run folder below the shear glue KEPT" in proc.stdout

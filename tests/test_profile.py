@@ -1,4 +1,6 @@
-"""The LIGGGHTS profile: finding the binary and judging runs. Real runs of the real binary, tiny ones."""
+"""The LIGGGHTS profile: finding the binary and judging runs. Real runs of the real binary, tiny ones.
+
+The profile only runs and judges; a run's record (``run.json``) is written by its folder (`RunFolder.run`)."""
 
 import signal
 import subprocess
@@ -8,6 +10,7 @@ import pytest
 
 from odec.errors import LiggghtsNotFoundError, LiggghtsRunError
 from odec.liggghts.profile import SENTINEL, LiggghtsProfile, judge_run
+from odec.shear.folder import RunFolder
 
 ONE_GRAIN = """
 atom_style      sphere
@@ -35,7 +38,7 @@ thermo          100
 
 def _script(tmp_path, body):
     run_dir = tmp_path / "run"
-    run_dir.mkdir()
+    run_dir.mkdir(parents=True)
     (run_dir / "in.test").write_text(ONE_GRAIN + body)
     return run_dir
 
@@ -56,7 +59,8 @@ def test_version_line():
 def test_successful_run_records_status_and_version(tmp_path):
     run_dir = _script(tmp_path, f'run 500\nprint "{SENTINEL} lost=0 answer=42"\n')
     seen = []
-    outcome = LiggghtsProfile().run(run_dir, "in.test", total_steps=500, progress=lambda s, t: seen.append(s))
+    outcome = RunFolder(run_dir).run(LiggghtsProfile(), script="in.test", total_steps=500,
+                                     progress=lambda s, t: seen.append(s))
     assert outcome.sentinel_fields["answer"] == "42"
     assert outcome.steps == 500 and seen[-1] == 500
     import json
@@ -69,11 +73,23 @@ def test_successful_run_records_status_and_version(tmp_path):
 def test_error_line_is_quoted(tmp_path):
     run_dir = _script(tmp_path, f'run 10\nfrobnicate everything\nprint "{SENTINEL} lost=0"\n')
     with pytest.raises(LiggghtsRunError, match="ERROR: Unknown command") as info:
-        LiggghtsProfile().run(run_dir, "in.test")
+        RunFolder(run_dir).run(LiggghtsProfile(), script="in.test")
     assert str(run_dir) in str(info.value)
     import json
 
     assert json.loads((run_dir / "run.json").read_text())["status"] == "failed"
+
+
+def test_the_profile_runs_and_judges_but_writes_no_record(tmp_path):
+    run_dir = _script(tmp_path, f'run 100\nprint "{SENTINEL} lost=0"\n')
+    outcome = LiggghtsProfile().run(run_dir, "in.test")
+    assert outcome.liggghts_version.startswith("LIGGGHTS") and outcome.steps == 100
+    assert not (run_dir / "run.json").exists()
+    failing = _script(tmp_path / "b", "run 10\n")
+    with pytest.raises(LiggghtsRunError, match="sentinel") as info:
+        LiggghtsProfile().run(failing, "in.test")
+    assert info.value.seconds > 0 and info.value.last_step == 10
+    assert not (failing / "run.json").exists()
 
 
 def test_lost_atoms_error_is_reported(tmp_path):
@@ -122,7 +138,8 @@ def test_interrupt_all_runs_stops_a_run_as_interrupted(tmp_path):
 
     run_dir = _script(tmp_path, f'run 500000000\nprint "{SENTINEL} lost=0"\n')
     errors = []
-    worker = threading.Thread(target=lambda: _capture(errors, LiggghtsProfile().run, run_dir, "in.test"))
+    worker = threading.Thread(target=lambda: _capture(errors, RunFolder(run_dir).run, LiggghtsProfile(),
+                                                      script="in.test"))
     worker.start()
     for _ in range(100):
         time.sleep(0.1)
@@ -136,8 +153,8 @@ def test_interrupt_all_runs_stops_a_run_as_interrupted(tmp_path):
     assert json.loads((run_dir / "run.json").read_text())["status"] == "interrupted"
 
 
-def _capture(errors, func, *args):
+def _capture(errors, func, *args, **kwargs):
     try:
-        func(*args)
+        func(*args, **kwargs)
     except LiggghtsRunError as error:
         errors.append(error)

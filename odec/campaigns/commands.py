@@ -27,11 +27,12 @@ def _stop_on_sigterm():
 
 def cmd_run(args):
     from .runner import run_campaign
+    from .slurm import run_on_slurm
 
     campaign, runs = _load(args)
     _stop_on_sigterm()
     try:
-        states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor)
+        states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor, remote=run_on_slurm)
     except KeyboardInterrupt:
         return 130
     return _summary(campaign, states)

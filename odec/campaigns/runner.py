@@ -6,7 +6,6 @@ lost, a full shear history), never because a file exists. A run in progress hold
 lock and is simply not done. LIGGGHTS is started so that it dies with the process that started it.
 """
 
-import fcntl
 import io
 import json
 import os
@@ -16,12 +15,13 @@ import threading
 import time
 import uuid
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..atomic import update_json_atomic, write_json_atomic, write_text_atomic
+from ..atomic import write_json_atomic, write_text_atomic
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
+from ..shear.folder import RunFolder
+from .locks import run_lock  # noqa: F401 (importable here)
 from .workspace import write_workspace
 
 DONE, FAILED, INTERRUPTED, RUNNING, PENDING, BUSY = "done", "failed", "interrupted", "running", "pending", "busy"
@@ -38,25 +38,6 @@ class RunState:
 
 def runs_dir(campaign):
     return Path(campaign.output) / "runs"
-
-
-@contextmanager
-def run_lock(run_dir):
-    """Hold the run's exclusive lock; yields False when another process holds it."""
-    run_dir.mkdir(parents=True, exist_ok=True)
-    fd = os.open(run_dir / ".lock", os.O_CREAT | os.O_RDWR, 0o644)
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            yield False
-            return
-        try:
-            yield True
-        finally:
-            fcntl.flock(fd, fcntl.LOCK_UN)
-    finally:
-        os.close(fd)
 
 
 def check_run(run, run_dir, *, lock_held=False):
@@ -122,10 +103,9 @@ def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
         except LiggghtsRunError as error:
             status = INTERRUPTED if error.reason.startswith(("interrupted", "timed out")) else FAILED
             return RunState(run, status, error.reason)
-        update_json_atomic(run_dir / "run.json", campaign_label=run.label, attempt=uuid.uuid4().hex,
-                           finished_at=time.time())
-        record = json.loads((run_dir / "run.json").read_text())
-        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"))
+        folder = RunFolder(run_dir)
+        folder.update(campaign_label=run.label, attempt=uuid.uuid4().hex, finished_at=time.time())
+        return RunState(run, DONE, result=result, liggghts_seconds=folder.record.get("seconds"))
 
 
 RESULT_COLUMNS = ("label", "material", "dimension", "sigma_kpa", "assembly", "seed", "key", "shape")
@@ -172,9 +152,13 @@ def _write_plan(campaign, runs):
                                           "runs": [r.describe() for r in runs]})
 
 
-def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, progress=True, stream=None):
+def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, progress=True, stream=None,
+                 remote=None):
     """Run every run that is not done; returns the final states. Ctrl-C stops cleanly (KeyboardInterrupt after the
-    interrupted runs are marked and the results of finished ones written)."""
+    interrupted runs are marked and the results of finished ones written).
+
+    ``executor`` "local" runs them here; "slurm" hands them to ``remote(campaign, todo, stream=...)``
+    (`odec.campaigns.slurm.run_on_slurm`, which the command line passes), which waits for its tasks."""
     stream = stream or sys.stderr
     _write_plan(campaign, runs)
     states = survey(campaign, runs)
@@ -189,9 +173,9 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
     try:
         if todo:
             if executor == "slurm":
-                from .slurm import run_on_slurm
-
-                run_on_slurm(campaign, todo, stream=stream)
+                if remote is None:
+                    raise InputError("the slurm executor needs its submitter (odec.campaigns.slurm.run_on_slurm)")
+                remote(campaign, todo, stream=stream)
             else:
                 finished = _run_local(campaign, todo, workers=workers, profile=profile, progress=progress,
                                       stream=stream)

@@ -6,13 +6,14 @@ resume each other. submitit needs SLURM accounting (``sacct``) to learn that a t
 """
 
 import functools
-import json
 import shutil
 import time
 from pathlib import Path
 
 from ..atomic import write_json_atomic
 from ..errors import InputError
+from ..shear.folder import RunFolder
+from .locks import run_lock
 from .runner import execute_by_key
 
 POLL_S = 2.0
@@ -86,18 +87,14 @@ def mark_ended_task(run_dir, job_id, state):
     """Record in a run's ``run.json`` that its SLURM task ended without finishing it (e.g. ``CANCELLED`` by
     scancel, ``TIMEOUT``, ``NODE_FAIL``): status ``interrupted``, so the next ``odec campaign run`` runs it again.
     A run the task did finish, or one whose lock another process holds, is left alone."""
-    from ..atomic import update_json_atomic
-    from .runner import run_lock
-
-    record = Path(run_dir) / "run.json"
-    if not record.exists():
+    folder = RunFolder(run_dir)
+    if not (folder.path / "run.json").exists():
         return False
-    with run_lock(Path(run_dir)) as mine:
+    with run_lock(folder.path) as mine:
         if not mine:
             return False
-        status = json.loads(record.read_text()).get("status")
-        if status in ("complete", "failed"):
+        if folder.status in ("complete", "failed"):
             return False
-        update_json_atomic(record, status="interrupted", failure=f"interrupted: SLURM task {job_id} ended {state}",
-                           slurm_state=state)
+        folder.update(status="interrupted", failure=f"interrupted: SLURM task {job_id} ended {state}",
+                      slurm_state=state)
     return True

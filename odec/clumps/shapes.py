@@ -172,3 +172,37 @@ class GrainMixture:
     @property
     def smallest_radius(self):
         return min(shape.smallest_radius for shape in self.shapes)
+
+
+def shape_record(shape):
+    """A grain shape (or mixture) as plain JSON-ready data, exact to the last bit of every float; the inverse of
+    :func:`shape_from_record`. A run folder keeps it, so the folder alone says which grains it holds."""
+    def one(member):
+        return {"name": member.name, "centres": np.asarray(member.centres, dtype=float).tolist(),
+                "radii": np.asarray(member.radii, dtype=float).tolist(),
+                "inertia": np.asarray(member.inertia, dtype=float).tolist(), "is_sphere": bool(member.is_sphere),
+                "dimension": int(member.dimension), "volume_unit": float(member.volume_unit),
+                "area_unit": float(member.area_unit)}
+
+    if isinstance(shape, GrainMixture):
+        return {"mixture": {"name": shape.name, "description": shape.description,
+                            "class_shares": np.asarray(shape.class_shares, dtype=float).tolist()},
+                "members": [one(m) for m in shape.shapes]}
+    return {"members": [one(shape)]}
+
+
+def shape_from_record(record):
+    """The GrainShape (or GrainMixture) that :func:`shape_record` wrote."""
+    try:
+        members = tuple(GrainShape(m["name"], np.asarray(m["centres"], dtype=float), np.asarray(m["radii"], dtype=float),
+                                   np.asarray(m["inertia"], dtype=float), bool(m["is_sphere"]), int(m["dimension"]),
+                                   float(m["volume_unit"]), float(m["area_unit"])) for m in record["members"])
+        mixture = record.get("mixture")
+        if mixture is None:
+            if len(members) != 1:
+                raise InputError(f"a shape record without a mixture holds {len(members)} shapes")
+            return members[0]
+        return GrainMixture(mixture["name"], members, tuple(tuple(row) for row in mixture["class_shares"]),
+                            mixture.get("description", ""))
+    except (KeyError, TypeError, ValueError) as error:
+        raise InputError(f"not a grain-shape record: {error}") from None

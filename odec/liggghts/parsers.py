@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ParseError
+from .markers import STAGE
 
 
 _BINARY = re.compile(r"[\x00-\x08\x0e-\x1f\x7f]")
@@ -118,9 +119,9 @@ def parse_stage_costs(source):
     text, _ = _read_text(source)
     stage, order, totals = "start", [], {}
     for line in text.splitlines():
-        if line.startswith("ODEC_STAGE"):
-            fields = line.split()
-            stage = fields[1] if len(fields) > 1 else "unnamed"
+        marker = STAGE.match(line)
+        if marker:
+            stage = marker.group(1)
             continue
         match = _LOOP_TIME.match(line)
         if match is None:

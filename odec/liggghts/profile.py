@@ -2,12 +2,12 @@
 
 A run succeeds only when the binary exited 0, the script's sentinel line was printed and no particle was lost.
 LIGGGHTS exits 0 when it is interrupted (it writes ``restart_forced_liggghts_<step>.data``), so the exit status alone
-proves nothing.
+proves nothing. The profile only runs and judges: what a run's folder records about it (``run.json``) is written
+by its folder (`odec.shear.folder.RunFolder`), from the outcome or the error the profile returns.
 """
 
 import inspect
 import os
-import re
 import shutil
 import signal
 import subprocess
@@ -17,19 +17,13 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..atomic import update_json_atomic
 from ..errors import LiggghtsNotFoundError, LiggghtsRunError
+from .markers import CONSOLIDATING, SENTINEL, STAGE, THERMO_ROW, fields_of, parse_screen  # noqa: F401 (SENTINEL)
 
-SENTINEL = "ODEC_RUN_COMPLETE"
 INSTALL_HINT = (
     "install it with 'apt-get install -y liggghts' (Debian/Ubuntu), "
     "or point the ODEC_LIGGGHTS environment variable at the binary"
 )
-_STEP_LINE = re.compile(r"^\s*(\d+)\s+\d+\s")  # thermo rows start with step, atoms
-_LOST = re.compile(r"ODEC_LOST\s+(-?\d+)")
-_STAGE = re.compile(r"^ODEC_STAGE (\w+)(.*)$")
-_CONSOLIDATING = re.compile(r"^ODEC_CONSOLIDATING ferr=(\S+) force_tol=(\S+) ke_ratio=(\S+) ke_tol=(\S+)")
-_FIELD = re.compile(r"(\w+)=(\S+)")
 
 
 @dataclass
@@ -49,18 +43,18 @@ class RunProgress:
 
     def update(self, line):
         """Take one screen line; True when it changed what is shown."""
-        match = _STEP_LINE.match(line)
+        match = THERMO_ROW.match(line)
         if match:
             self.step = int(match.group(1))
             return True
-        match = _STAGE.match(line)
+        match = STAGE.match(line)
         if match:
             self.stage = match.group(1)
-            fields = dict(_FIELD.findall(match.group(2)))
+            fields = fields_of(match.group(2))
             if self.stage == "shear" and "steps" in fields:
                 self.shear_steps, self.shear_from = int(fields["steps"]), int(fields.get("from", self.step))
             return True
-        match = _CONSOLIDATING.match(line)
+        match = CONSOLIDATING.match(line)
         if match:
             try:
                 self.force_error, self.force_tolerance, self.ke_ratio, self.ke_tolerance = (
@@ -88,12 +82,15 @@ class RunProgress:
 
 @dataclass
 class RunOutcome:
-    """What a finished, successful run left: its directory, elapsed seconds and the sentinel line's fields."""
+    """What a finished, successful run left: its directory, elapsed seconds, the sentinel line's fields, the
+    last step, and the binary that ran it."""
 
     run_dir: Path
     seconds: float
     sentinel_fields: dict
     steps: int
+    liggghts_version: str = ""
+    liggghts_binary: str = ""
 
 
 class LiggghtsProfile:
@@ -137,13 +134,13 @@ class LiggghtsProfile:
     def run(self, run_dir, script="in.liggghts", *, total_steps=None, timeout=None, progress=None):
         """Run ``script`` inside ``run_dir`` and judge the outcome.
 
-        Writes ``log.liggghts`` (LIGGGHTS' log), ``screen.txt`` (everything the binary printed) and updates
-        ``run.json`` (status, version, seconds). ``progress(steps_done, total_steps, state)`` is called as thermo rows
-        and stage lines arrive, with ``state`` a `RunProgress`.
-        Raises LiggghtsRunError on any failure; returns a RunOutcome otherwise.
+        Writes ``log.liggghts`` (LIGGGHTS' log) and ``screen.txt`` (everything the binary printed), nothing else.
+        ``progress(steps_done, total_steps, state)`` is called as thermo rows and stage lines arrive, with ``state``
+        a `RunProgress`. Raises LiggghtsRunError (with the seconds it ran and its last step) on any failure;
+        returns a RunOutcome otherwise.
         """
         run_dir = Path(run_dir)
-        _update_run_json(run_dir, status="running", liggghts_version=self.version(), liggghts_binary=self.binary)
+        version = self.version()
         env = liggghts_environment()
         started = time.monotonic()
         screen_path = run_dir / "screen.txt"
@@ -182,7 +179,7 @@ class LiggghtsProfile:
                         last_step = state.step
                         if with_state:
                             progress(last_step, total_steps, state)
-                        elif progress is not None and _STEP_LINE.match(line):
+                        elif progress is not None and THERMO_ROW.match(line):
                             progress(last_step, total_steps)
                 proc.wait()
             except KeyboardInterrupt:
@@ -203,13 +200,14 @@ class LiggghtsProfile:
         try:
             outcome = judge_run(run_dir, returncode=proc.returncode, killed_by=killed_by)
         except LiggghtsRunError as error:
-            status = "interrupted" if error.reason.startswith(("interrupted", "timed out")) else "failed"
-            _update_run_json(run_dir, status=status, failure=error.reason, seconds=seconds, last_step=last_step)
+            error.seconds, error.last_step = seconds, last_step
             if raise_after:
-                raise KeyboardInterrupt from error
+                interrupt = KeyboardInterrupt()
+                interrupt.run_error = error  # the folder still records the run as interrupted
+                raise interrupt from error
             raise
-        _update_run_json(run_dir, status="complete", seconds=seconds, last_step=last_step, failure=None)
-        return RunOutcome(run_dir=run_dir, seconds=seconds, sentinel_fields=outcome, steps=last_step)
+        return RunOutcome(run_dir=run_dir, seconds=seconds, sentinel_fields=outcome, steps=last_step,
+                          liggghts_version=version, liggghts_binary=self.binary)
 
 
 def _accepts_state(callback):
@@ -271,10 +269,10 @@ def judge_run(run_dir, *, returncode, killed_by=None):
     screen = (run_dir / "screen.txt").read_text(errors="replace") if (run_dir / "screen.txt").exists() else ""
     log_path = run_dir / "log.liggghts"
     log = log_path.read_text(errors="replace") if log_path.exists() else ""
-    for text in (screen, log):
-        for line in text.splitlines():
-            if line.lstrip().startswith("ERROR"):
-                raise LiggghtsRunError(line.strip(), run_dir)
+    record = parse_screen(screen)
+    errors = record.errors or parse_screen(log).errors
+    if errors:
+        raise LiggghtsRunError(errors[0], run_dir)
     if killed_by:
         raise LiggghtsRunError(killed_by, run_dir)
     if list(run_dir.glob("restart_forced_liggghts_*")):
@@ -283,18 +281,12 @@ def judge_run(run_dir, *, returncode, killed_by=None):
         if returncode < 0:
             raise LiggghtsRunError(f"interrupted (killed by signal {-returncode})", run_dir)
         raise LiggghtsRunError(f"exit status {returncode}", run_dir)
-    sentinel = [l for l in screen.splitlines() if l.startswith(SENTINEL)]
-    if not sentinel:
+    if record.sentinel is None:
         raise LiggghtsRunError("interrupted: the script's final sentinel line was never printed", run_dir)
-    fields = dict(f.split("=", 1) for f in sentinel[-1].split()[1:] if "=" in f)
-    lost = int(float(fields.get("lost", 0)))
+    lost = int(float(record.sentinel.get("lost", 0)))
     if lost != 0:
         raise LiggghtsRunError(f"{lost} particles lost", run_dir)
-    return fields
-
-
-def _update_run_json(run_dir, **fields):
-    update_json_atomic(Path(run_dir) / "run.json", **fields)
+    return record.sentinel
 
 
 class ProgressBoard:

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import __version__
 from ..clumps.io import format_multisphere
-from ..clumps.shapes import GrainMixture, GrainShape  # noqa: F401 (the shear test's grains, importable here)
+from ..clumps.shapes import GrainMixture, GrainShape, shape_record  # noqa: F401 (GrainShape, GrainMixture: importable here)
 from ..errors import InputError
 from ..liggghts import stl
 from ..liggghts.seeds import liggghts_seeds
@@ -357,7 +357,10 @@ def make_input_set(settings, shape, *, source_clump_text=None):
                   "members": [{"name": m.name, "spheres": int(len(m.radii)), "file": f}
                               for m, f in zip(shape.members, _clump_files(shape))],
                   "templates": [{"member": i, "size_mm": size * 1e3, "mass_fraction": w}
-                                for i, size, w in templates]},
+                                for i, size, w in templates],
+                  # the shapes themselves, exactly: the folder alone says which grains it holds (not read by
+                  # LIGGGHTS, so not part of the run key)
+                  "definition": shape_record(shape)},
         "layer_width_m": W,
         "derived": asdict(d),
         "liggghts_variables": params,

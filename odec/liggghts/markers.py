@@ -1,0 +1,80 @@
+"""The lines odec's LIGGGHTS scripts print to say where they are and what they did, parsed in one place.
+
+The scripts in ``liggghts_templates/`` print, besides LIGGGHTS' own output:
+
+- ``ODEC_STAGE name k=v ...``: a stage begins (insert, settle, approach, consolidate, shear);
+- ``ODEC_CONSOLIDATING ferr=.. force_tol=.. ke_ratio=.. ke_tol=..``: the consolidation criteria, as it goes;
+- ``ODEC_CONSOLIDATED stage=preparation|test steady=0|1 ...``: a consolidation ended, steadily or not;
+- ``ODEC_RUN_COMPLETE inserted=.. atoms=.. lost=.. ...``: the sentinel, the script's last line.
+
+LIGGGHTS itself prints ``inserted N particle templates`` when grains are inserted, and ``ERROR...`` lines.
+:func:`parse_screen` reads a finished run's screen output; `STAGE`, `CONSOLIDATING` and `THERMO_ROW` match one
+line at a time, for progress while a run goes.
+"""
+
+import re
+from dataclasses import dataclass, field
+
+SENTINEL = "ODEC_RUN_COMPLETE"
+THERMO_ROW = re.compile(r"^\s*(\d+)\s+\d+\s")  # thermo rows start with step, atoms
+STAGE = re.compile(r"^ODEC_STAGE (\w+)(.*)$")
+CONSOLIDATING = re.compile(r"^ODEC_CONSOLIDATING ferr=(\S+) force_tol=(\S+) ke_ratio=(\S+) ke_tol=(\S+)")
+CONSOLIDATED = re.compile(r"^ODEC_CONSOLIDATED (.*)$")
+INSERTED = re.compile(r"inserted (\d+) particle templates")
+FIELD = re.compile(r"(\w+)=(\S+)")
+
+
+def fields_of(text):
+    """The ``key=value`` fields of a marker line's tail, as strings."""
+    return dict(FIELD.findall(text))
+
+
+@dataclass(frozen=True)
+class ScreenRecord:
+    """What one run printed, by marker.
+
+    ``errors``: LIGGGHTS' ``ERROR`` lines; ``stages``: (name, fields) of each ``ODEC_STAGE``; ``consolidations``:
+    the fields of each ``ODEC_CONSOLIDATED``; ``inserted``: the counts of each insertion; ``sentinel``: the
+    sentinel's fields, or None when it was never printed.
+    """
+
+    errors: tuple = ()
+    stages: tuple = ()
+    consolidations: tuple = ()
+    inserted: tuple = ()
+    sentinel: dict | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def complete(self):
+        return self.sentinel is not None
+
+    @property
+    def test_consolidation_steady(self):
+        """Whether the consolidation at the test's friction (the last one) met its criteria."""
+        tests = [c for c in self.consolidations if c.get("stage") == "test"]
+        return bool(tests) and tests[-1].get("steady") == "1"
+
+
+def parse_screen(text):
+    """A run's screen output (``screen.txt``) as a :class:`ScreenRecord`."""
+    errors, stages, consolidations, inserted, sentinel = [], [], [], [], None
+    for line in text.splitlines():
+        if line.lstrip().startswith("ERROR"):
+            errors.append(line.strip())
+            continue
+        if line.startswith(SENTINEL):
+            sentinel = fields_of(line[len(SENTINEL):])
+            continue
+        match = STAGE.match(line)
+        if match:
+            stages.append((match.group(1), fields_of(match.group(2))))
+            continue
+        match = CONSOLIDATED.match(line)
+        if match:
+            consolidations.append(fields_of(match.group(1)))
+            continue
+        match = INSERTED.search(line)
+        if match:
+            inserted.append(int(match.group(1)))
+    return ScreenRecord(tuple(errors), tuple(stages), tuple(consolidations), tuple(inserted), sentinel)

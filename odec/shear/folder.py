@@ -1,0 +1,282 @@
+"""A shear test's run folder, both ways: it writes a run's inputs and its record, and it reads a finished run back
+from the folder alone (settings, grain shapes, what the binary printed, results).
+
+Like an input set of pymatgen, a :class:`RunFolder` is the one place that knows the folder's layout:
+
+- the input files LIGGGHTS reads (``in.shear``, ``params.in``, meshes, clump templates; `ShearInputSet`) and
+  odec's own record of them, ``parameters.json`` (settings, derived quantities, the grain shapes exactly);
+- ``run.json``, the run's state, which only the folder writes: ``prepared``, ``running``, then ``complete``,
+  ``failed`` or ``interrupted`` with the reason, the seconds the binary ran and its last step;
+- what the binary wrote (``screen.txt``, ``log.liggghts``, dumps and the shear history), read by
+  :meth:`RunFolder.read`, which refuses a run that did not really finish.
+"""
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..atomic import update_json_atomic, write_json_atomic
+from ..clumps.io import read_multisphere
+from ..clumps.shapes import GrainMixture, GrainShape, shape_from_record
+from ..errors import InputError, LiggghtsRunError, ParseError
+from ..liggghts.markers import parse_screen
+from ..liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_print
+from ..liggghts.profile import judge_run
+from . import analysis
+from .gradation import Gradation
+from .settings import ShearSettings
+from .setup import make_input_set, run_key
+
+@dataclass
+class ShearTestResult:
+    """One test at one normal stress: its summary, packing before and after shearing, history and directory."""
+
+    sigma_kpa: float
+    summary: analysis.StrengthSummary
+    consolidated: analysis.PackingState
+    final: analysis.PackingState
+    history: pd.DataFrame
+    run_dir: Path
+    steady: bool = True  # consolidation met its force and kinetic-energy criteria before the chunk budget ran out
+
+    @property
+    def rejection(self):
+        """Why this test may not enter an envelope ("" when it may): see `analysis.acceptance`."""
+        return analysis.acceptance(self.summary, sigma_target_kpa=self.sigma_kpa, steady=self.steady)
+
+    @property
+    def accepted(self):
+        return not self.rejection
+
+    def row(self):
+        return {
+            "sigma_kpa": self.sigma_kpa,
+            "tau_peak_kpa": self.summary.tau_peak_kpa,
+            "tau_residual_kpa": self.summary.tau_residual_kpa,
+            "displacement_at_peak_mm": self.summary.displacement_at_peak_mm,
+            "sigma_measured_kpa": self.summary.sigma_mean_kpa,
+            "dz_final_mm": self.summary.dz_final_mm,
+            "dilation_angle_deg": self.summary.dilation_angle_deg,
+            "void_ratio_consolidated": self.consolidated.void_ratio,
+            "void_ratio_final": self.final.void_ratio,
+            "coordination_consolidated": self.consolidated.coordination_number,
+            "coordination_final": self.final.coordination_number,
+            "grains": self.final.grains,
+            "consolidation_steady": self.steady,
+            "peak_reached": self.summary.peak_reached,
+            "peak_kind": self.summary.peak_kind,
+            "dz_min_mm": self.summary.dz_min_mm,
+            "sigma_error_pct": 100.0 * (self.summary.sigma_mean_kpa / self.sigma_kpa - 1.0),
+            "accepted": self.accepted,
+            "rejected_because": self.rejection,
+            "run_dir": str(self.run_dir),
+        }
+
+
+RECORD = "run.json"
+SCRIPT = "in.shear"
+STATES = ("prepared", "running", "complete", "failed", "interrupted")
+
+
+class RunFolder:
+    """The folder of one shear test (``path``), whether prepared, running or finished."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self._parameters = None
+
+    def __repr__(self):
+        return f"RunFolder({str(self.path)!r})"
+
+    # ---- writing ----------------------------------------------------------------------------------------------
+
+    @classmethod
+    def prepare(cls, settings, shape, path, *, source_clump_text=None, liggghts_version=None):
+        """Write every input file of a test and its record (status ``prepared``, run key, parameters)."""
+        inputs = make_input_set(settings, shape, source_clump_text=source_clump_text)
+        folder = cls(inputs.write(path))
+        write_json_atomic(folder.path / RECORD, {
+            "key": run_key(settings, shape, inputs), "status": "prepared", "liggghts_version": liggghts_version,
+            "parameters": inputs.parameters,
+        })
+        return folder
+
+    def update(self, **fields):
+        """Add or change fields of ``run.json`` (atomically): the one writer of a run's record."""
+        status = fields.get("status")
+        if status is not None and status not in STATES:
+            raise ValueError(f"unknown run status {status!r}")
+        update_json_atomic(self.path / RECORD, **fields)
+
+    def run(self, profile, *, script=SCRIPT, total_steps=None, timeout=None, progress=None):
+        """Run the folder's script with ``profile`` (a `LiggghtsProfile`) and record the outcome in ``run.json``.
+
+        Returns the profile's `RunOutcome`; a failed, timed-out or interrupted run is recorded as such, with its
+        reason, and the LiggghtsRunError (or KeyboardInterrupt) raised again.
+        """
+        if total_steps is None and (self.path / "parameters.json").exists():
+            total_steps = self.planned_steps()
+        self.update(status="running", liggghts_version=profile.version(), liggghts_binary=profile.binary)
+        try:
+            outcome = profile.run(self.path, script, total_steps=total_steps, timeout=timeout, progress=progress)
+        except LiggghtsRunError as error:
+            self._record_failure(error)
+            raise
+        except KeyboardInterrupt as interrupt:
+            error = getattr(interrupt, "run_error", None) or LiggghtsRunError("interrupted", self.path)
+            self._record_failure(error, status="interrupted")
+            raise
+        self.update(status="complete", seconds=outcome.seconds, last_step=outcome.steps, failure=None)
+        return outcome
+
+    def _record_failure(self, error, status=None):
+        if status is None:
+            status = "interrupted" if error.reason.startswith(("interrupted", "timed out")) else "failed"
+        self.update(status=status, failure=error.reason, seconds=error.seconds, last_step=error.last_step)
+
+    # ---- reading ----------------------------------------------------------------------------------------------
+
+    @property
+    def record(self):
+        """``run.json`` as a dict ({} before the folder is prepared)."""
+        path = self.path / RECORD
+        return json.loads(path.read_text()) if path.exists() else {}
+
+    @property
+    def status(self):
+        return self.record.get("status")
+
+    @property
+    def parameters(self):
+        """``parameters.json``: settings, shape, derived quantities, LIGGGHTS variables and seeds."""
+        if self._parameters is None:
+            path = self.path / "parameters.json"
+            if not path.exists():
+                raise InputError(f"{self.path}: not a shear-test folder (no parameters.json)")
+            self._parameters = json.loads(path.read_text())
+        return self._parameters
+
+    def planned_steps(self):
+        """Steps the script is expected to run (settle, about 2000 for approach and consolidation, shear)."""
+        return (self.parameters["liggghts_variables"]["settle_steps"] + 2000
+                + self.parameters["derived"]["shear_steps"])
+
+    def settings(self):
+        """The test's `ShearSettings`, rebuilt from the folder."""
+        data = dict(self.parameters["settings"])
+        grading = data.pop("gradation")
+        data["gradation"] = Gradation(tuple(map(float, grading["sizes_mm"])),
+                                      tuple(map(float, grading["mass_fractions"])))  # exactly, not renormalised
+        return ShearSettings(**data)
+
+    def shape(self):
+        """The grains of the test (a `GrainShape` or `GrainMixture`), rebuilt from the folder: exactly from
+        ``parameters.json`` where it holds their definition, else (folders written by older odec) from the clump
+        templates beside it."""
+        shape = self.parameters["shape"]
+        if "definition" in shape:
+            return shape_from_record(shape["definition"])
+        planar = shape.get("dimension", 3) == 2
+        members = []
+        for member in shape["members"]:
+            if shape["spheres_per_grain"] == 1 and member["spheres"] == 1 and len(shape["members"]) == 1 \
+                    and not (self.path / member["file"]).exists():
+                return GrainShape.disc() if planar else GrainShape.sphere()
+            centres, radii = read_multisphere(self.path / member["file"])
+            members.append(GrainShape.from_discs(member["name"], centres[:, [0, 2]], radii) if planar
+                           else GrainShape.from_spheres(member["name"], centres, radii))
+        if len(members) == 1:
+            return members[0]
+        classes = len(self.parameters["settings"]["gradation"]["sizes_mm"])
+        shares = np.zeros((len(members), classes))
+        sizes = [round(s, 9) for s in self.parameters["settings"]["gradation"]["sizes_mm"]]
+        for template in shape["templates"]:
+            shares[template["member"], sizes.index(round(template["size_mm"], 9))] += template["mass_fraction"]
+        shares /= shares.sum(axis=0, keepdims=True)
+        return GrainMixture(shape["name"], tuple(members), tuple(map(tuple, shares)))
+
+    def screen(self):
+        """What the binary printed, by marker (`odec.liggghts.markers.ScreenRecord`)."""
+        path = self.path / "screen.txt"
+        return parse_screen(path.read_text(errors="replace") if path.exists() else "")
+
+    def read(self, shape=None):
+        """The finished test as a `ShearTestResult`, after checking that the run really completed: its status,
+        the binary's sentinel, no error, every grain inserted and none lost, a complete shear history.
+
+        ``shape`` is the test's grain shape when the caller has it; by default the folder's own (:meth:`shape`).
+        Raises LiggghtsRunError or ParseError naming what is wrong.
+        """
+        run_dir = self.path
+        status = self.status
+        if status != "complete":
+            raise LiggghtsRunError(f"run status is {status!r}, not 'complete'", run_dir)
+        judge_run(run_dir, returncode=0)  # sentinel present, no ERROR, nothing lost
+        shape = shape if shape is not None else self.shape()
+        params = self.parameters
+        screen = self.screen()
+        wanted = params["settings"]["grains"]
+        inserted = screen.inserted[0] if screen.inserted else 0
+        if inserted != wanted:
+            raise LiggghtsRunError(f"inserted only {inserted} of {wanted} grains (the insertion region was too "
+                                   f"full)", run_dir)
+        v = params["liggghts_variables"]
+        L, W, zbot = v["L"], v["W"], v["zbot"]
+        raw = parse_fix_print(run_dir / "shear.txt")
+        dumps = {}
+        for name in ("consolidated.dump", "final.dump", "consolidated_pairs.dump", "final_pairs.dump"):
+            frames = (parse_dump_local if "pairs" in name else parse_dump_custom)(run_dir / name)
+            if len(frames) != 1:
+                raise ParseError(f"{run_dir / name} holds {len(frames)} frames, not 1")
+            dumps[name] = frames[0]
+        _check_history(raw, dumps["consolidated.dump"].step, dumps["final.dump"].step, params, run_dir)
+        history = analysis.shear_history(raw, length_m=L, width_m=W, area_shrinks=v.get("area_shrink", 1) == 1)
+        summary = analysis.strength_summary(history)
+        states, frames = [], []
+        two_d = params["settings"].get("dimension", 3) == 2
+        for atoms_file, pairs_file, z_platen, disp in (
+            ("consolidated.dump", "consolidated_pairs.dump", raw["zplaten_m"].iloc[0], 0.0),
+            ("final.dump", "final_pairs.dump", raw["zplaten_m"].iloc[-1], raw["disp_m"].iloc[-1]),
+        ):
+            atoms = dumps[atoms_file].data
+            pairs = dumps[pairs_file].data
+            if len(atoms) != dumps["consolidated.dump"].data.shape[0]:
+                raise ParseError(f"{run_dir / atoms_file} holds {len(atoms)} spheres, the consolidated sample "
+                                 f"{dumps['consolidated.dump'].data.shape[0]}")
+            escaped = analysis.escaped_grains(atoms, length_m=L, width_m=W, zbot_m=zbot, zplaten_m=z_platen,
+                                              displacement_m=disp)
+            if escaped:
+                raise LiggghtsRunError(f"{escaped} particles lost (outside the box in {atoms_file})", run_dir)
+            frames.append(atoms)
+            if two_d:  # void ratio of the layer in its plane: areas
+                states.append(analysis.packing_state(atoms, pairs, sample_volume_m3=L * (z_platen - zbot),
+                                                     solid_volume_m3=analysis.solid_area(atoms, shape)))
+            else:
+                states.append(analysis.packing_state(atoms, pairs, sample_volume_m3=L * W * (z_platen - zbot),
+                                                     solid_volume_m3=analysis.solid_volume(atoms, shape)))
+        if two_d:
+            drift = analysis.out_of_plane_displacement(frames[0], frames[1])
+            limit = 1e-3 * v["d50"]
+            if drift > limit:
+                raise LiggghtsRunError(f"a sphere left the plane of the layer by {drift:.3g} m during shearing "
+                                       f"(allowed {limit:.3g} m, 1e-3 D50)", run_dir)
+        return ShearTestResult(params["settings"]["sigma_kpa"], summary, states[0], states[1], history, run_dir,
+                               steady=screen.test_consolidation_steady)
+
+
+def _check_history(raw, start_step, end_step, params, run_dir):
+    """The shear history must hold exactly the rows ``fix print`` writes: one per multiple of its interval after the
+    consolidated state up to the final one. A history cut short, or with a row missing, is refused."""
+    every = params["derived"]["history_every"]
+    if end_step - start_step != params["derived"]["shear_steps"]:
+        raise ParseError(f"{run_dir}: the final dump is {end_step - start_step} steps after the consolidated one, "
+                         f"not the {params['derived']['shear_steps']} shear steps")
+    expected = np.arange((start_step // every + 1) * every, end_step + 1, every)
+    steps = raw["step"].to_numpy() if "step" in raw else np.array([])
+    if len(steps) != len(expected) or not np.array_equal(steps, expected):
+        raise ParseError(f"{run_dir / 'shear.txt'}: {len(steps)} history rows, expected {len(expected)} (every "
+                         f"{every} steps from {expected[0] if len(expected) else start_step} to {end_step}); "
+                         f"the history is incomplete")
