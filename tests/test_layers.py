@@ -14,3 +14,19 @@ def test_imports_follow_the_declared_layers():
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     assert "odec layers KEPT" in proc.stdout
     assert "campaign runner without slurm KEPT" in proc.stdout and "run folder below the shear glue KEPT" in proc.stdout
+
+
+def test_internal_imports_are_at_module_top_except_in_the_command_line_front_ends():
+    # cli.py and the */commands.py front ends import lazily, so `odec --help` starts in well under a second;
+    # everywhere else an import of odec's own code is at the top of its module, where the layers can be seen
+    import re
+
+    local = re.compile(r"^\s+from \.+[\w.]* import ")
+    found = []
+    for path in (REPO / "odec").rglob("*.py"):
+        if path.name in ("cli.py", "commands.py"):
+            continue
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            if local.match(line):
+                found.append(f"{path.relative_to(REPO)}:{number}: {line.strip()}")
+    assert not found, found

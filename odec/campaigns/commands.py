@@ -2,7 +2,7 @@
 
 import sys
 
-from .runner import DONE
+from .states import DONE
 
 
 def _load(args):

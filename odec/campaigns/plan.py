@@ -6,7 +6,11 @@ from dataclasses import dataclass
 
 from ..errors import InputError
 from ..shear.gradation import Gradation, gradation_statement
-from ..shear.setup import GrainShape, ShearSettings, run_key
+from ..shear.setup import GrainShape, ShearSettings, default_gap_mm, run_key
+from ..shear.protocols import get_protocol
+from ..shear.run import load_shape
+from ..library.assembly import draw_assembly
+from ..library.store import open_library
 
 
 @dataclass(frozen=True)
@@ -41,8 +45,6 @@ def campaign_gradation(campaign):
 
 
 def _settings(campaign, dimension, sigma, seed, gradation, sample, *, rounded, gap_mm):
-    from ..shear.protocols import get_protocol
-
     grains, length_mm, width_mm, shear = sample
     if shear is None:
         protocol = get_protocol(campaign.protocol)
@@ -65,8 +67,6 @@ def common_gap_mm(campaign, dimension, shapes, gradation):
     """One gap (mm) between the box halves for every material of a ``dimension``-D campaign: the file's
     ``gap_mm``, else the protocol's, else the narrowest of the materials' default gaps, so materials are compared
     in the same box."""
-    from ..shear.protocols import get_protocol
-    from ..shear.setup import default_gap_mm
 
     box = campaign.box if dimension == 3 else campaign.box_2d
     if box.get("gap_mm") is not None:
@@ -81,14 +81,11 @@ def common_gap_mm(campaign, dimension, shapes, gradation):
 
 def _shapes(campaign, material, dimension, seeds, gradation, library):
     """{seed: (shape, source clump text, note)} of one material in one dimension."""
-    from ..shear.run import load_shape
 
     if material.particles:
         shape = GrainShape.disc() if dimension == 2 else GrainShape.sphere()
         return {seed: (shape, None, "") for seed in seeds}
     if material.sample:
-        from ..library.assembly import draw_assembly
-
         out = {}
         for seed in seeds:
             try:
@@ -114,8 +111,6 @@ def plan_campaign(campaign):
 
     def library():
         if "lib" not in opened:
-            from ..library.store import open_library
-
             opened["lib"] = open_library(campaign.library and str(campaign.base / campaign.library), write=False)
         return opened["lib"]
 

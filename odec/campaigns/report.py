@@ -8,19 +8,20 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import save_figure_atomic, write_text_atomic
+from ..atomic import save_figure_atomic, write_bytes_atomic, write_text_atomic
 from ..shear import analysis
 from ..shear.reference import TABLE_7_1, TABLE_7_2, TABLE_7_3
 from ..shear.setup import ASTM_D3080_THICKNESS_RATIO, ASTM_D3080_WIDTH_RATIO, sample_size
-from .runner import DONE
+from .states import DONE
 from ..figures import plain_text
+from ..stats import mean_spread
+from ..shear.pictures import has_sample_views, write_sample_views
 
 CONFIDENCE = 0.95
 
 
 def spread(values):
     """(mean, sample standard deviation, half-width of the Student-t confidence interval) of ``values``."""
-    from ..stats import mean_spread
 
     return mean_spread(values, confidence=CONFIDENCE)
 
@@ -202,8 +203,6 @@ def _size_plot(campaign, table, out):
 def _sample_picture(stem, assemblies, out):
     """The picture of one sample after shearing for a group (first assembly, middle stress), made from the run's
     dumps if the run folder lacks it, copied into the report folder."""
-    from ..atomic import write_bytes_atomic
-    from ..shear.pictures import has_sample_views, write_sample_views
 
     tests = assemblies[min(assemblies)]
     test = tests[len(tests) // 2]

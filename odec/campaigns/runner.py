@@ -15,26 +15,19 @@ import threading
 import time
 import uuid
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-from dataclasses import dataclass
 from pathlib import Path
 
 from ..atomic import write_json_atomic, write_text_atomic
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
 from ..shear.folder import RunFolder
-from .locks import run_lock  # noqa: F401 (importable here)
+from .locks import run_lock
+from .states import BUSY, DONE, FAILED, INTERRUPTED, PENDING, RUNNING, RunState  # noqa: F401 (importable here)
 from .workspace import write_workspace
-
-DONE, FAILED, INTERRUPTED, RUNNING, PENDING, BUSY = "done", "failed", "interrupted", "running", "pending", "busy"
-
-
-@dataclass
-class RunState:
-    run: object  # PlannedRun
-    status: str  # done / failed / interrupted / running (lock held elsewhere) / pending
-    reason: str = ""
-    result: object = None  # ShearTestResult when done
-    liggghts_seconds: float | None = None
-
+from ..shear.run import read_shear_test, run_shear_test
+from ..shear.setup import derive
+from ..liggghts.profile import LiggghtsProfile, ProgressBoard, interrupt_all_runs
+from .plan import plan_campaign
+from .spec import load_campaign
 
 def runs_dir(campaign):
     return Path(campaign.output) / "runs"
@@ -44,7 +37,6 @@ def check_run(run, run_dir, *, lock_held=False):
     """The `RunState` of one run from what its directory holds (reads, never writes).
 
     ``lock_held``: the caller holds the run's lock, so nobody else can be running it."""
-    from ..shear.run import read_shear_test
 
     record_path = run_dir / "run.json"
     if not record_path.exists():
@@ -85,7 +77,6 @@ def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
     A previous attempt's files are removed first; the run's LIGGGHTS outputs and results are written in place
     (``run.json`` and ``history.csv`` atomically).
     """
-    from ..shear.run import run_shear_test
 
     run_dir = Path(run_dir)
     with run_lock(run_dir) as mine:
@@ -137,7 +128,6 @@ def write_results(campaign, states):
 
 def estimated_cost(run):
     """Sub-sphere steps of a run's shearing stage: longest runs start first, so the last one does not run alone."""
-    from ..shear.setup import derive
 
     derived = derive(run.settings, run.shape)
     spheres = len(run.shape.radii) / len(run.shape.members)
@@ -191,8 +181,6 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
 
 
 def _run_local(campaign, todo, *, workers, profile, progress, stream):
-    from ..liggghts.profile import LiggghtsProfile, ProgressBoard, interrupt_all_runs
-
     profile = profile or LiggghtsProfile()
     workers = workers or campaign.workers or os.cpu_count() or 1
     board = ProgressBoard(len(todo), stream=stream) if progress else None
@@ -241,8 +229,6 @@ def _run_local(campaign, todo, *, workers, profile, progress, stream):
 
 def execute_by_key(campaign_file, output, key):
     """Run one run of a campaign, found by its key (what a SLURM job does). Returns its status."""
-    from .plan import plan_campaign
-    from .spec import load_campaign
 
     campaign = load_campaign(campaign_file, output=output)
     runs = {r.key: r for r in plan_campaign(campaign)}

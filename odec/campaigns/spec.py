@@ -31,6 +31,9 @@ from pathlib import Path
 from ..errors import InputError
 from ..shear.settings import SETTINGS, settings_in_table
 from ..validation import no_control_characters
+from ..shear.protocols import PROTOCOLS, get_protocol
+from ..library.store import check_sample_name
+from ..clumps.builtin import BUILTIN_CLUMPS
 
 EXECUTORS = ("local", "slurm")
 DISSERTATION_ROWS = ("Daytona Beach sand", "Rounded particles")
@@ -86,7 +89,6 @@ class Campaign:
     def settings_fields(self, dimension):
         """ShearSettings fields of a ``dimension``-D run from the protocol, then the file's [contact] and
         [numerics] keys."""
-        from ..shear.protocols import get_protocol
 
         fields = get_protocol(self.protocol).settings_for(dimension)
         for key in ("grains", "box_length_mm", "box_width_mm", "gap_mm"):  # these come from [box] / [box_2d]
@@ -229,8 +231,6 @@ def _material(source, k, table, base):
     particles = r.get("particles", str, choices=("spheres", "discs"))
     sample = r.get("sample", str)
     if sample is not None:
-        from ..library.store import check_sample_name
-
         try:
             check_sample_name(sample)
         except InputError as error:
@@ -242,7 +242,6 @@ def _material(source, k, table, base):
     found = {}
     for key in clumps:
         spec = r.get(key, str)
-        from ..clumps.builtin import BUILTIN_CLUMPS
 
         if spec not in BUILTIN_CLUMPS:
             path = (base / spec).resolve()
@@ -299,7 +298,6 @@ def campaign_from_dict(data, source, *, output=None, text=""):
     if ".." in Path(out).parts:
         head.fail(f"may not climb out with '..': {out!r}", "output")
     output = Path(output) if output is not None else Path(out)
-    from ..shear.protocols import PROTOCOLS
 
     protocol = PROTOCOLS[head.get("protocol", str, "default", choices=tuple(sorted(PROTOCOLS)))]
     p3, p2 = protocol.settings_for(3), protocol.settings_for(2)

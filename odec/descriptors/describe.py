@@ -7,6 +7,7 @@ import numpy as np
 from ..errors import InputError
 from . import fourier, shape2d
 from ..geometry.outline import oriented, polygon_area, polygon_centroid, polygon_perimeter, trace_outline
+from ..grains.grain2d import MIN_GRAIN_PIXELS
 
 #: Columns of a 2D descriptor row, with units; the README's table of descriptors lists the same.
 COLUMNS_2D = {
@@ -78,8 +79,6 @@ def describe_grain2d(grain, *, texture_orders=(9, 64), st_cycles=1):
 
 
 def _describe(grain, texture_orders, st_cycles):
-    from ..grains.grain2d import MIN_GRAIN_PIXELS
-
     mask = grain.mask
     pixels = int(mask.sum())
     if pixels < MIN_GRAIN_PIXELS:

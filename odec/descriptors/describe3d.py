@@ -9,6 +9,7 @@ from . import shape2d, shape3d
 from ..geometry.outline import (oriented, polygon_centroid, polygon_perimeter, polygon_second_moments,
                                 resample_closed, trace_outline)
 from ..geometry.spherical import fit_harmonics
+from ..grains.grain3d import MIN_GRAIN_VOXELS
 
 #: Degree of the spherical-harmonic expansion unless asked otherwise.
 SH_DEGREE = 20
@@ -135,8 +136,6 @@ def describe_grain3d(grain, *, sh_degree=None):
 
 def _describe3d(grain, sh_degree):
     from scipy.spatial import ConvexHull
-
-    from ..grains.grain3d import MIN_GRAIN_VOXELS
 
     mask = shape3d.check_volume_mask(grain.mask)
     voxels = int(mask.sum())

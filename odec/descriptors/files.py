@@ -15,6 +15,11 @@ import numpy as np
 from ..atomic import replacing_file, write_text_atomic
 from ..errors import InputError
 from ..validation import positive_number
+from ..grains.grain2d import grains_from_mask, read_grey_image, segment_grains
+from .describe import describe_grains
+from .plots import plot_labelled_grains, plot_mean_spectrum
+from ..grains.grain3d import grain_from_mesh, grain_from_sh, grains_from_ct, segment_volume
+from .describe3d import describe_grains3d
 
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp", ".gif")
 
@@ -47,7 +52,6 @@ def check_slice_folder(path):
 
 def load_2d_grains(path, pixel_size_mm, **segment_options):
     """(SegmentedImage, grey image or None) for an image file or a 2D ``.npy`` mask of one or many grains."""
-    from ..grains.grain2d import grains_from_mask, read_grey_image, segment_grains
 
     path = Path(path)
     pixel_size_mm = check_voxel_size(path, pixel_size_mm, kind="pixel size")
@@ -94,9 +98,6 @@ def describe_files(paths, pixel_size_mm, out_dir, *, spectrum=False, progress=No
     half-done. Raises InputError when no grain is found at all.
     """
     import pandas as pd
-
-    from .describe import describe_grains
-    from .plots import plot_labelled_grains, plot_mean_spectrum
 
     paths = [Path(p) for p in paths]
     if not paths:
@@ -171,7 +172,6 @@ def input_dimension(path):
 def load_3d_grains(path, voxel_size_mm=None, *, voxels_across=100, size_mm=None, repair=False, units_mm=1.0,
                    **segment_options):
     """(list of Grain3D, list of skipped regions) from a CT stack, a 3D ``.npy``, a mesh or a coefficient file."""
-    from ..grains.grain3d import grain_from_mesh, grain_from_sh, grains_from_ct, segment_volume
 
     path = Path(path)
     suffix = path.suffix.lower()
@@ -199,8 +199,6 @@ def describe_files_3d(paths, voxel_size_mm, out_dir, *, sh_degree=None, progress
     (the 2D descriptors of each grain's three principal views), ``sh_spectra.csv`` (degree energies) and
     ``skipped.csv``. Everything is loaded before anything is written."""
     import pandas as pd
-
-    from .describe3d import describe_grains3d
 
     paths = [Path(p) for p in paths]
     if not paths:

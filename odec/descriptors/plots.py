@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 from ..atomic import save_figure_atomic  # noqa: E402
 from ..figures import plain_log_ticks, plain_text
 from ..geometry.spherical import reconstruction_mesh
+from .shape3d import surface_mesh
 
 
 @plain_text
@@ -100,8 +101,6 @@ def _draw_mesh(ax, vertices, faces, colour, title):
 def render_grain(description, grain, path, *, reconstruction=True):
     """PNG of a described 3D grain: its surface (marching cubes) and, when it is star-shaped, its spherical-harmonic
     reconstruction, side by side, both in mm."""
-
-    from .shape3d import surface_mesh
 
     h = grain.voxel_size_mm
     vertices, faces = surface_mesh(grain.mask, step=max(1, int(np.ceil(max(grain.mask.shape) / 70))))

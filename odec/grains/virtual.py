@@ -15,6 +15,7 @@ from ..errors import InputError
 from ..validation import positive_integer
 from ..geometry.harmonics import format_anm, sh_radius, voxelize_sh
 from ..geometry.spherical import fit_function, reconstruction_mesh, to_spherical
+from ..atomic import write_text_atomic
 
 
 def degree_spectrum(coefficients, degree=None):
@@ -138,8 +139,6 @@ def write_virtual_grains(grains, out_dir, *, voxels_across=64, size_mm=None, pre
     ``size_mm`` rescales every grain to that equivalent diameter (the voxel size is then in mm).
     """
     import trimesh
-
-    from ..atomic import write_text_atomic
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -14,6 +14,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..validation import positive_integer
+from ..clumps.shapes import GrainMixture, GrainShape
+from ..stats import size_shape_verdict
 
 MIN_GRAINS_FOR_VERDICT = 10
 VERDICT_DESCRIPTORS = {2: ("circularity_h1", "elongation_h2", "triangularity_h3", "squareness_h4"),
@@ -37,7 +39,6 @@ def slug(text):
 
 def grain_shape(row, name):
     """A library clump row -> a normalised `odec.shear.setup.GrainShape`."""
-    from ..clumps.shapes import GrainShape
 
     spheres = row["spheres"]
     return GrainShape(name, spheres[:, :3].copy(), spheres[:, 3].copy(), row["inertia_unit"], False,
@@ -47,7 +48,6 @@ def grain_shape(row, name):
 
 def size_shape_of(library, sample_id, dimension):
     """("relationship" | "no relationship" | "no relationship (assumed)", note) for a sample's grains."""
-    from ..stats import size_shape_verdict
 
     sets = library.descriptor_sets(sample_id, dimension=dimension)
     table = library.descriptor_table(sample_id, sets[0]) if sets else None
@@ -72,7 +72,6 @@ def draw_assembly(library, sample, n_classes, *, dimension=3, shapes=8, seed=1, 
 
     Returns an `Assembly`. ``coverage`` keeps only clumps made for that coverage target.
     """
-    from ..clumps.shapes import GrainMixture
 
     sample_row = library.sample(sample)
     shapes = positive_integer("shapes per assembly", shapes)

@@ -21,6 +21,11 @@ from ..errors import InputError
 from ..validation import number_in_range, positive_integer, positive_number
 from .seed import clump_row
 from .store import settings_hash
+from ..descriptors.files import input_dimension, load_2d_grains, load_3d_grains
+from ..clumps.coverage import odec_clump
+from ..clumps.shapes import GrainShape
+from ..descriptors.describe import describe_grain2d
+from ..descriptors.describe3d import describe_grain3d
 
 DEFAULT_COVERAGE = {2: 0.98, 3: 0.85}  # the dissertation's tables 7.5-7.8
 
@@ -116,7 +121,6 @@ class AddSettings:
 
 def load_file(path, settings):
     """(dimension, [Grain2D or Grain3D], skipped regions) for one grain file, through the grain loaders."""
-    from ..descriptors.files import input_dimension, load_2d_grains, load_3d_grains
 
     path = Path(path)
     dimension = input_dimension(path)
@@ -151,17 +155,11 @@ def analyse_grain(grain, dimension, settings):
     The clump is normalised the way the shear test uses it: unit equivalent diameter of the union (area-equivalent
     in 2D), centre of mass at the origin, with the union's exact inertia per unit density.
     """
-    from ..clumps.coverage import odec_clump
-    from ..clumps.shapes import GrainShape
 
     h = grain.pixel_size_mm if dimension == 2 else grain.voxel_size_mm
     if dimension == 2:
-        from ..descriptors.describe import describe_grain2d
-
         descriptors = describe_grain2d(grain).row
     else:
-        from ..descriptors.describe3d import describe_grain3d
-
         descriptors = describe_grain3d(grain, sh_degree=settings.sh_degree).row
     clump_settings = settings.clump_settings(dimension)
     result = odec_clump(grain.mask, coverage=clump_settings["coverage"], max_spheres=settings.max_spheres)

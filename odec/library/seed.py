@@ -5,6 +5,7 @@ from dataclasses import replace
 
 from ..clumps.builtin import BUILTIN_CLUMPS
 from .builtin import ALIASES, builtin_facts, builtin_samples
+from ..clumps.shapes import GrainShape
 
 
 def clump_row(shape, *, sample, method, settings, settings_sha256, coverage_target, coverage_achieved, source,
@@ -22,7 +23,6 @@ def clump_row(shape, *, sample, method, settings, settings_sha256, coverage_targ
 @functools.lru_cache(maxsize=1)
 def builtin_rows():
     """{"samples": [...], "aliases": {...}, "facts": [...], "clumps": [...]} for `ShapeLibrary._seed_builtin`."""
-    from ..clumps.shapes import GrainShape
 
     facts = builtin_facts()
     sizes = {f.sample: int(f.value) for f in facts if f.quantity == "sample_size" and f.source == "table 5.2"}

@@ -22,7 +22,8 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError
-from ..validation import no_control_characters
+from ..validation import no_control_characters, positive_integer, positive_number
+from .seed import builtin_rows
 
 SCHEMA_VERSION = 1
 BUILTIN_DATA_VERSION = "1"
@@ -279,9 +280,7 @@ class ShapeLibrary:
         row = self.db.execute("SELECT value FROM meta WHERE key = 'builtin_data'").fetchone()
         if row is not None and row[0] == BUILTIN_DATA_VERSION:
             return
-        from .seed import builtin_rows  # computing the built-in clumps' mass properties takes about a second
-
-        rows = builtin_rows()
+        rows = builtin_rows()  # computing the built-in clumps' mass properties takes about a second
         with self.transaction():
             row = self.db.execute("SELECT value FROM meta WHERE key = 'builtin_data'").fetchone()
             if row is not None and row[0] == BUILTIN_DATA_VERSION:
@@ -345,7 +344,6 @@ class ShapeLibrary:
     def create_sample(self, name, *, location="", origin_type="not stated", d50_mm=None, d10_mm=None, cu=None,
                       sample_size=None):
         """Add a user sample; returns its id. Raises InputError if the name (or an alias) is taken."""
-        from ..validation import positive_integer, positive_number
 
         name = check_sample_name(name)
         location = no_control_characters("sample location", location)

@@ -3,6 +3,7 @@
 import numpy as np
 
 from ..validation import positive_integer
+from ..errors import InputError
 
 
 def _is_prime(n):
@@ -25,8 +26,6 @@ def liggghts_seeds(user_seed, count, *, low=10_007, high=10_000_000):
     """
     count = positive_integer("seed count", count)
     if not isinstance(user_seed, (int, np.integer)) or isinstance(user_seed, bool) or user_seed < 0:
-        from ..errors import InputError
-
         raise InputError(f"seed must be a non-negative whole number, got {user_seed!r}")
     rng = np.random.default_rng([int(user_seed), 0x0DEC])
     seeds = []

@@ -19,6 +19,7 @@ from . import analysis
 from .folder import RunFolder, ShearTestResult  # noqa: F401 (ShearTestResult: importable here)
 from .pictures import write_sample_views
 from .setup import GrainShape
+from .plots import plot_series
 
 
 def load_shape(particles, *, dimension=3):
@@ -171,7 +172,6 @@ def run_shear_series(settings, sigmas_kpa, shape, out_dir, *, workers=None, prof
 def finish_series(tests, out_dir):
     """Envelope (of the accepted tests only), results.csv (every test, with ``accepted`` and the reason),
     envelope.json and PNG plots. Raises InputError when no test may enter an envelope."""
-    from .plots import plot_series
 
     tests = sorted(tests, key=lambda t: t.sigma_kpa)
     good = [t for t in tests if t.accepted]
