@@ -24,12 +24,37 @@ SIGMA_TOLERANCE = 0.02
 
 
 def shear_history(raw, *, length_m, width_m, area_shrinks=True):
-    """Convert a raw ``fix print`` shear history (SI) into the test's history table.
+    """A raw ``fix print`` shear history (SI) as the test's history table.
 
-    Columns: ``shear_displacement_mm``, ``shear_stress_kpa`` (force on the lower half, flange included, over the
-    current area W (L - d), or the nominal area L W when ``area_shrinks`` is false: a constant-force test),
-    ``normal_stress_kpa`` (platen force over the same area), ``dz_mm`` (platen height change since shearing began;
-    positive is dilation).
+    Parameters
+    ----------
+    raw : pandas.DataFrame
+        Columns ``disp_m``, ``zplaten_m``, ``fz_platen_n``, ``fx_lower_n`` (and ``step``), as
+        `odec.liggghts.parsers.parse_fix_print` reads them.
+    length_m, width_m : float
+        Box length along the shear and width (m).
+    area_shrinks : bool, optional
+        Stresses over the current shear-plane area W (L - d) (True) or the nominal L W (a constant-force test).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``step``, ``shear_displacement_mm`` (mm, from the first row), ``shear_stress_kpa`` (force on the lower
+        half, flange included, over the area, kPa), ``normal_stress_kpa`` (platen force over the same area, kPa),
+        ``dz_mm`` (platen height change since shearing began, mm; positive is dilation).
+
+    Raises
+    ------
+    ParseError
+        When a column is missing or the history has fewer than two rows.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> raw = pd.DataFrame({"disp_m": [0.0, 1e-4], "zplaten_m": [2e-3, 2.01e-3], "fz_platen_n": [1.6, 1.6],
+    ...                     "fx_lower_n": [0.0, 1.0]})
+    >>> shear_history(raw, length_m=4e-3, width_m=4e-3, area_shrinks=False).round(3).to_dict("records")[1]
+    {'step': 1, 'shear_displacement_mm': 0.1, 'shear_stress_kpa': 62.5, 'normal_stress_kpa': 100.0, 'dz_mm': 0.01}
     """
     required = ("disp_m", "zplaten_m", "fz_platen_n", "fx_lower_n")
     missing = [c for c in required if c not in raw]
@@ -64,14 +89,37 @@ class StrengthSummary:
 
 
 def peak_state(displacement_mm, tau_kpa):
-    """Whether a shear curve reached its peak: ``(reached, kind)`` with kind ``"drop"``, ``"plateau"`` or
-    ``"none"``.
+    """Whether a shear curve reached its peak.
 
     The curve is smoothed by a centred running mean over 5 % of its rows. ``"drop"``: the smoothed maximum lies
     at least 10 % of the shear path before the end and the smoothed stress falls by 3 % of it afterwards.
     ``"plateau"``: over the last 25 % of the path the least-squares trend of the stress changes by less than 2 % of
     the smoothed maximum. Otherwise the stress was still rising and the maximum is only a lower bound of the
     peak.
+
+    Parameters
+    ----------
+    displacement_mm : (N,) array_like
+        Shear displacement (mm, or any unit).
+    tau_kpa : (N,) array_like
+        Shear stress (kPa, or any unit).
+
+    Returns
+    -------
+    reached : bool
+    kind : str
+        ``"drop"``, ``"plateau"`` or ``"none"``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> d = np.linspace(0, 1, 200)
+    >>> peak_state(d, np.minimum(d, 0.4) - 0.2 * np.maximum(d - 0.4, 0))
+    (True, 'drop')
+    >>> peak_state(d, 1 - np.exp(-d / 0.05))
+    (True, 'plateau')
+    >>> peak_state(d, d)
+    (False, 'none')
     """
     d = np.asarray(displacement_mm, dtype=float)
     tau = np.asarray(tau_kpa, dtype=float)
@@ -93,11 +141,36 @@ def peak_state(displacement_mm, tau_kpa):
 
 
 def strength_summary(history):
-    """Peak shear stress, residual (mean over the last 20 % of displacement), mean normal stress, dilation angle,
-    and whether the peak was reached (`peak_state`).
+    """Peak and residual strength, mean normal stress, dilation angle, and whether the peak was reached.
 
-    The dilation angle is the steepest slope of height change against shear displacement, each slope fitted by
-    least squares over a window of 10 % of the displacement (positive when the sample dilates).
+    The residual is the mean over the last 20 % of the displacement; the dilation angle is the steepest slope of
+    height change against shear displacement, each slope fitted by least squares over a window of 10 % of the
+    displacement (positive when the sample dilates); ``peak_reached`` is `peak_state`.
+
+    Parameters
+    ----------
+    history : pandas.DataFrame
+        The test's history (`shear_history`).
+
+    Returns
+    -------
+    StrengthSummary
+        kPa, mm and degrees.
+
+    Raises
+    ------
+    ParseError
+        When the history has fewer than 5 rows or a stress that is not finite.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> d = np.linspace(0, 1, 200)
+    >>> history = pd.DataFrame({"shear_displacement_mm": d, "shear_stress_kpa": 100 * np.minimum(d, 0.4) + 50,
+    ...                         "normal_stress_kpa": 200.0, "dz_mm": 0.01 * d})
+    >>> s = strength_summary(history)
+    >>> round(s.tau_peak_kpa, 1), round(s.tau_residual_kpa, 1), s.peak_kind, round(s.dilation_angle_deg, 2)
+    (90.0, 90.0, 'plateau', 0.57)
     """
     d = history["shear_displacement_mm"].to_numpy()
     tau = history["shear_stress_kpa"].to_numpy()
@@ -126,7 +199,29 @@ def acceptance(summary, *, sigma_target_kpa, steady):
     """Why a test may not enter a friction envelope: ``""`` when it may, else the reasons (``; ``-joined).
 
     A test is refused when its consolidation missed its force and kinetic-energy criteria, or when the mean normal
-    stress measured while it sheared strays more than 2 % from its target."""
+    stress measured while it sheared strays more than 2 % from its target.
+
+    Parameters
+    ----------
+    summary : StrengthSummary
+        The test's strength summary (its ``sigma_mean_kpa``).
+    sigma_target_kpa : float
+        The normal stress it was run at (kPa).
+    steady : bool
+        Whether its consolidation met its criteria.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> summary = StrengthSummary(90.0, 0.4, 85.0, 195.0, 0.01, 2.0)
+    >>> acceptance(summary, sigma_target_kpa=200.0, steady=True)
+    'normal stress 195.0 kPa is -2.5 % off its target 200 kPa (allowed 2 %)'
+    >>> acceptance(summary, sigma_target_kpa=196.0, steady=True)
+    ''
+    """
     reasons = []
     if not steady:
         reasons.append("consolidation missed its criteria")
@@ -148,15 +243,60 @@ class PackingState:
 
 
 def grain_ids(atoms):
-    """The grain each dumped sphere belongs to: ``mol`` for clumps, ``id`` for plain spheres."""
+    """The grain each dumped sphere belongs to: ``mol`` for clumps, ``id`` for plain spheres.
+
+    Parameters
+    ----------
+    atoms : pandas.DataFrame
+        A ``dump custom`` frame.
+
+    Returns
+    -------
+    ndarray
+        One grain id per row.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> atoms = pd.DataFrame({"id": [1, 2, 3, 4], "mol": [1, 1, 2, 2], "radius": [2e-4, 1e-4, 1e-4, 5e-5],
+    ...                       "x": [0.0, 3e-4, 1e-3, 1.1e-3], "y": 0.0, "z": [-5e-4, -5e-4, 5e-4, 5e-4]})
+    >>> grain_ids(atoms).tolist(), grain_ids(atoms.drop(columns="mol")).tolist()
+    ([1, 1, 2, 2], [1, 2, 3, 4])
+    """
     return atoms["mol"].to_numpy() if "mol" in atoms else atoms["id"].to_numpy()
 
 
 def packing_state(atoms, pairs, *, sample_volume_m3, solid_volume_m3):
     """Void ratio ``V_voids / V_solid`` and coordination number ``2 * distinct grain pairs / grains``.
 
-    ``atoms`` is a ``dump custom`` frame (``id`` and, for clumps, ``mol``); ``pairs`` a ``dump local`` frame of
-    contact pairs (two columns of atom ids). Contacts between spheres of one clump are not counted.
+    Contacts between spheres of one clump are not counted, nor are several contacts of one pair of grains twice.
+
+    Parameters
+    ----------
+    atoms : pandas.DataFrame
+        A ``dump custom`` frame (``id`` and, for clumps, ``mol``).
+    pairs : pandas.DataFrame
+        A ``dump local`` frame of contact pairs (two columns of atom ids).
+    sample_volume_m3, solid_volume_m3 : float
+        The sample's and its grains' volume (m3; in 2D, areas in m2).
+
+    Returns
+    -------
+    PackingState
+
+    Raises
+    ------
+    InputError
+        When the sample volume does not exceed the solid's; ParseError when a pair names an unknown atom.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> atoms = pd.DataFrame({"id": [1, 2, 3, 4], "mol": [1, 1, 2, 2], "radius": [2e-4, 1e-4, 1e-4, 5e-5],
+    ...                       "x": [0.0, 3e-4, 1e-3, 1.1e-3], "y": 0.0, "z": [-5e-4, -5e-4, 5e-4, 5e-4]})
+    >>> pairs = pd.DataFrame({"a": [1, 2, 2], "b": [2, 3, 4]})  # 1-2 inside clump 1; 2-3 and 2-4: one pair
+    >>> packing_state(atoms, pairs, sample_volume_m3=3e-9, solid_volume_m3=2e-9)
+    PackingState(void_ratio=0.5, coordination_number=1.0, grains=2, contacts=1)
     """
     if solid_volume_m3 <= 0 or sample_volume_m3 <= solid_volume_m3:
         raise InputError(f"sample volume {sample_volume_m3:.4g} m3 must exceed solid volume {solid_volume_m3:.4g} m3")
@@ -181,10 +321,38 @@ def packing_state(atoms, pairs, *, sample_volume_m3, solid_volume_m3):
 
 
 def grain_members(atoms, shape):
-    """(member index, size m) of every grain of a dump frame.
+    """Which member shape each grain of a dump frame is, and its size.
 
     A grain's member shape is the one whose sub-sphere radii, sorted and divided by the largest, match its own
     (same count, least squares); its size is its largest sphere over that shape's largest radius.
+
+    Parameters
+    ----------
+    atoms : pandas.DataFrame
+        A ``dump custom`` frame with ``radius``.
+    shape : GrainShape or GrainMixture
+        The test's grains.
+
+    Returns
+    -------
+    index : (grains,) int ndarray
+        Member of ``shape.members`` of each grain.
+    size : (grains,) ndarray
+        Equivalent diameter of each grain (m).
+
+    Raises
+    ------
+    ParseError
+        When a grain matches none of the shapes.
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> import pandas as pd
+    >>> atoms = pd.DataFrame({"id": [1, 2], "radius": [2e-4, 1e-4]})
+    >>> index, size = grain_members(atoms, GrainShape.sphere())
+    >>> index.tolist(), size.tolist()
+    ([0, 0], [0.0004, 0.0002])
     """
     r = atoms["radius"].to_numpy()
     ids = grain_ids(atoms)
@@ -206,14 +374,54 @@ def grain_members(atoms, shape):
 
 
 def solid_area(atoms, shape):
-    """Quasi-2D: total grain area (m2) in the plane of the layer, each grain's size and shape from its spheres."""
+    """Quasi-2D: the grains' total area (m2) in the plane of the layer, each grain's size and shape from its
+    spheres (`grain_members`).
+
+    Parameters
+    ----------
+    atoms : pandas.DataFrame
+        A ``dump custom`` frame with ``radius``.
+    shape : GrainShape or GrainMixture
+        The test's 2D grains.
+
+    Returns
+    -------
+    float
+        m2.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> from odec.clumps.shapes import GrainShape
+    >>> area = solid_area(pd.DataFrame({"id": [1], "radius": [1e-3]}), GrainShape.disc())
+    >>> bool(np.isclose(area, np.pi * 1e-6))
+    True
+    """
     index, size = grain_members(atoms, shape)
     area = np.array([m.area_unit for m in shape.members])[index]
     return float(np.sum(area * size ** 2))
 
 
 def out_of_plane_displacement(before, after):
-    """Largest |y change| (m) of any sphere between two dump frames of the same atoms (quasi-2D check)."""
+    """Largest |y change| of any sphere between two dump frames of the same atoms (the quasi-2D check).
+
+    Parameters
+    ----------
+    before, after : pandas.DataFrame
+        ``dump custom`` frames with ``id`` and ``y`` (m).
+
+    Returns
+    -------
+    float
+        m; 0 when the frames share no atom.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> before = pd.DataFrame({"id": [1, 2], "y": [0.0, 0.0]})
+    >>> out_of_plane_displacement(before, pd.DataFrame({"id": [2, 1], "y": [1e-9, -3e-9]}))
+    3e-09
+    """
     a = before.set_index("id")["y"]
     b = after.set_index("id")["y"]
     common = a.index.intersection(b.index)
@@ -221,7 +429,28 @@ def out_of_plane_displacement(before, after):
 
 
 def solid_volume(atoms, shape):
-    """Total grain volume (m3) of a dump frame: each grain's size from its largest sphere and the shape."""
+    """The grains' total volume in a dump frame: each grain's size from its largest sphere and the shape.
+
+    Parameters
+    ----------
+    atoms : pandas.DataFrame
+        A ``dump custom`` frame with ``radius`` (and ``mol`` for clumps).
+    shape : GrainShape or GrainMixture
+        The test's grains.
+
+    Returns
+    -------
+    float
+        m3.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> from odec.clumps.shapes import GrainShape
+    >>> volume = solid_volume(pd.DataFrame({"id": [1, 2], "radius": [1e-3, 1e-3]}), GrainShape.sphere())
+    >>> bool(np.isclose(volume, 2 * 4 / 3 * np.pi * 1e-9))
+    True
+    """
     r = atoms["radius"].to_numpy()
     if shape.is_sphere:
         return float(np.sum(4.0 / 3.0 * np.pi * r ** 3))
@@ -231,8 +460,35 @@ def solid_volume(atoms, shape):
 
 
 def escaped_grains(atoms, *, length_m, width_m, zbot_m, zplaten_m, displacement_m):
-    """Grains with a sphere whose centre is more than its radius outside the box (lower half, upper half shifted by
-    ``displacement_m``): a sphere still touching a wall or pressed into the gap between the halves is inside."""
+    """Grains with a sphere whose centre lies more than its radius outside the box (the lower half, or the upper
+    half shifted by ``displacement_m``): a sphere still touching a wall or pressed into the gap is inside.
+
+    Parameters
+    ----------
+    atoms : pandas.DataFrame
+        A ``dump custom`` frame (``x y z radius``, m; ``mol`` for clumps).
+    length_m, width_m : float
+        The box (m), centred on x = y = 0, shear plane at z = 0.
+    zbot_m, zplaten_m : float
+        Heights of the box bottom and the platen (m).
+    displacement_m : float
+        How far the upper half has moved in +x (m).
+
+    Returns
+    -------
+    int
+        Number of grains outside.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> atoms = pd.DataFrame({"id": [1, 2, 3, 4], "mol": [1, 1, 2, 2], "radius": [2e-4, 1e-4, 1e-4, 5e-5],
+    ...                       "x": [0.0, 3e-4, 1e-3, 1.1e-3], "y": 0.0, "z": [-5e-4, -5e-4, 5e-4, 5e-4]})
+    >>> escaped_grains(atoms, length_m=2e-3, width_m=2e-3, zbot_m=-1e-3, zplaten_m=1e-3, displacement_m=0.0)
+    1
+    >>> escaped_grains(atoms, length_m=2e-3, width_m=2e-3, zbot_m=-1e-3, zplaten_m=1e-3, displacement_m=5e-4)
+    0
+    """
     x, y, z = (atoms[c].to_numpy() for c in ("x", "y", "z"))
     r = atoms["radius"].to_numpy()
     tol = r
@@ -282,10 +538,33 @@ def _r2(observed, fitted):
 
 
 def friction_envelope(sigma_kpa, tau_peak_kpa, tau_residual_kpa, dilation_angles_deg):
-    """Fit envelopes by least squares: through the origin (phi) and with a free intercept (phi, c), with R^2.
+    """Mohr-Coulomb envelopes by least squares: through the origin (phi) and with a free intercept (phi, c).
 
-    ``sigma_kpa`` is each test's applied normal stress. With a single stress only the through-origin angles are
-    defined; the free-intercept fields are NaN.
+    Parameters
+    ----------
+    sigma_kpa : (N,) array_like
+        Each test's applied normal stress (kPa, > 0).
+    tau_peak_kpa, tau_residual_kpa : (N,) array_like
+        Their peak and residual shear stresses (kPa).
+    dilation_angles_deg : (N,) array_like
+        Their dilation angles (degrees); the envelope keeps their mean.
+
+    Returns
+    -------
+    FrictionEnvelope
+        Angles in degrees, cohesions in kPa, with R^2; with a single stress only the through-origin angles are
+        defined and the free-intercept fields are NaN.
+
+    Raises
+    ------
+    InputError
+        When the arrays differ in length or a normal stress is not finite and > 0.
+
+    Examples
+    --------
+    >>> env = friction_envelope([100, 200], [70, 140], [60, 120], [5, 7])
+    >>> round(env.phi_peak_deg, 2), round(env.phi_residual_deg, 2), round(env.c_peak_kpa, 6), env.dilation_angle_deg
+    (34.99, 30.96, 0.0, 6.0)
     """
     sigma = np.asarray(sigma_kpa, dtype=float)
     peak = np.asarray(tau_peak_kpa, dtype=float)
