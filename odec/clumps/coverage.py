@@ -108,10 +108,39 @@ def _cover(uncovered, balls, centre, radius):
 
 
 def clump_candidates(mask, *, method="maximal-balls", min_radius=1.0, radius=None):
-    """Candidate centres (integer index arrays, (n, ndim)) and their inscribed radii (voxels).
+    """Candidate sphere centres of a grain and their inscribed radii.
 
-    ``method``: ``"maximal-balls"`` (centres of maximal inscribed balls, default),
-    ``"skeleton"`` (scikit-image medial axis / skeleton) or ``"all"`` (every grain point). Candidates below ``min_radius`` voxels are dropped.
+    Parameters
+    ----------
+    mask : bool ndarray
+        One grain, 2D or 3D.
+    method : {"maximal-balls", "skeleton", "all"}, optional
+        Centres of maximal inscribed balls (default), the scikit-image medial axis / skeleton, or every grain point.
+    min_radius : float, optional
+        Candidates below this radius (pixels/voxels) are dropped.
+    radius : ndarray, optional
+        The mask's inscribed-radius field (`odec.geometry.distance.inscribed_radius`), when already computed.
+
+    Returns
+    -------
+    points : (n, ndim) int ndarray
+        Index coordinates of the candidates.
+    radii : (n,) ndarray
+        Their inscribed radii (pixels/voxels).
+
+    Raises
+    ------
+    InputError
+        On an unknown ``method``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> yy, xx = np.mgrid[:60, :90]
+    >>> grain = ((xx - 45) / 35) ** 2 + ((yy - 30) / 20) ** 2 <= 1  # an ellipse, 70 x 40 pixels
+    >>> points, radii = clump_candidates(grain)
+    >>> points.shape[1], round(float(radii.max()), 1)
+    (2, 20.0)
     """
     radius = inscribed_radius(mask) if radius is None else radius
     if method == "maximal-balls":
@@ -211,33 +240,51 @@ def _greedy(points, radii, balls, state, method, bounds=None):
 
 def odec_clump(mask, *, coverage=0.95, max_spheres=None, min_radius_ratio=0.0, min_gain_fraction=0.0,
                candidates="maximal-balls", method="lazy", protrusion=0.0):
-    """Cover ``mask`` greedily with inscribed discs/spheres.
+    """Cover a grain greedily with inscribed discs (2D) or spheres (3D), the biggest uncovered coverage first.
 
     Parameters
     ----------
-    mask : bool array, 2D or 3D
-        One grain, not touching the border.
-    coverage : float in (0, 1]
-        Stop once this fraction of grain points is covered.
+    mask : bool ndarray
+        One grain, 2D or 3D, not touching the border.
+    coverage : float, optional
+        Stop once this fraction of the grain's points is covered (in (0, 1]).
     max_spheres : int, optional
         Sphere budget; the best clump within it is returned and says it missed the target.
-    min_radius_ratio : float
+    min_radius_ratio : float, optional
         Drop candidates whose radius is below this fraction of the grain's equivalent radius (tiny spheres shrink
         the DEM time step).
-    min_gain_fraction : float
+    min_gain_fraction : float, optional
         Stop when the best candidate would add less than this fraction of the grain's points.
-    candidates : {"maximal-balls", "skeleton", "all"}
+    candidates : {"maximal-balls", "skeleton", "all"}, optional
         Where sphere centres may go. When a thin set's gains are exhausted before the target, the greedy goes on
         over every grain point (``extra["candidate_stages"] == 2``).
-    method : {"lazy", "naive"}
+    method : {"lazy", "naive"}, optional
         Lazy priority queue (default) or the naive greedy that re-evaluates every candidate each step.
-    protrusion : float
-        Voxels added to every inscribed radius (default 0: spheres stay inside the grain). Larger spheres reach
-        further for the same coverage, with fewer spheres and more excess outside the grain.
+    protrusion : float, optional
+        Pixels/voxels added to every inscribed radius (default 0: spheres stay inside the grain). Larger spheres
+        reach further for the same coverage, with fewer spheres and more excess outside the grain.
 
     Returns
     -------
     ClumpResult
+        Centres and radii in the mask's pixel/voxel units, the coverage after each sphere, whether the target was
+        reached and why the greedy stopped.
+
+    Raises
+    ------
+    InputError
+        On a bad mask (`odec.geometry.distance.check_grain_mask`), target, method or protrusion.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> yy, xx = np.mgrid[:60, :90]
+    >>> grain = ((xx - 45) / 35) ** 2 + ((yy - 30) / 20) ** 2 <= 1  # an ellipse, 70 x 40 pixels
+    >>> clump = odec_clump(grain, coverage=0.9)
+    >>> clump.n_spheres, clump.reached_target, round(clump.coverage, 3), clump.stop_reason
+    (3, True, 0.932, 'target reached')
+    >>> odec_clump(grain, coverage=0.99, max_spheres=3).stop_reason
+    'sphere budget reached'
     """
     check_grain_mask(mask)
     coverage, max_spheres = _check_target(coverage, max_spheres, min_gain_fraction)

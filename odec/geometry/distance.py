@@ -10,7 +10,38 @@ from ..errors import InputError
 
 
 def check_grain_mask(mask, *, name="mask"):
-    """Return ``mask`` if it is a boolean 2D/3D array holding one connected grain that does not touch the border."""
+    """The mask itself, if it is a boolean 2D or 3D array holding one connected grain clear of the border.
+
+    Parameters
+    ----------
+    mask : ndarray
+        Candidate grain mask (True inside).
+    name : str, optional
+        What the mask is, for messages.
+
+    Returns
+    -------
+    ndarray
+        ``mask``.
+
+    Raises
+    ------
+    InputError
+        Naming ``name``: not an array, not boolean, not 2D or 3D, empty or a single point, touching the border, or
+        several grains.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> grain = np.zeros((5, 5), dtype=bool)
+    >>> grain[1:4, 1:4] = True
+    >>> int(check_grain_mask(grain).sum())
+    9
+    >>> check_grain_mask(np.ones((5, 5), dtype=bool))
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: mask: the grain touches the array border; pad it with background (numpy.pad(mask, 1)) so its boundary is known
+    """
     if not isinstance(mask, np.ndarray):
         raise InputError(f"{name} must be a numpy array, got {type(mask).__name__}")
     if mask.dtype != bool:
@@ -33,17 +64,52 @@ def check_grain_mask(mask, *, name="mask"):
 
 
 def inscribed_radius(mask):
-    """Euclidean distance (pixels/voxels) from every grain point to the nearest background point centre.
+    """Euclidean distance from every grain point to the nearest background point centre.
 
     Uses the ``edt`` package when it is installed (ten times faster than SciPy on 3D volumes, but in float32), else
     SciPy. Squared distances between lattice points are integers, so the result is snapped to sqrt(integer): exact,
     and the same with either library.
+
+    Parameters
+    ----------
+    mask : bool ndarray
+        2D or 3D.
+
+    Returns
+    -------
+    ndarray
+        Float64, the shape of ``mask``, in pixels or voxels (0 outside the grain).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> grain = np.zeros((7, 7), dtype=bool)
+    >>> grain[1:6, 1:6] = True
+    >>> inscribed_radius(grain)[3, 1:6].tolist()
+    [1.0, 2.0, 3.0, 2.0, 1.0]
     """
     return snap_to_lattice(raw_distance(mask))
 
 
 def raw_distance(mask):
-    """The Euclidean distance transform of ``mask`` from ``edt`` (float32) when installed, else SciPy's."""
+    """The Euclidean distance transform of a mask, from ``edt`` (float32) when installed, else SciPy's.
+
+    Parameters
+    ----------
+    mask : bool ndarray
+        2D or 3D.
+
+    Returns
+    -------
+    ndarray
+        Pixels or voxels, not snapped to the lattice (see `inscribed_radius`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> float(raw_distance(np.pad(np.ones((3, 3), dtype=bool), 1)).max())
+    2.0
+    """
     try:
         import edt
     except ImportError:
@@ -52,6 +118,23 @@ def raw_distance(mask):
 
 
 def snap_to_lattice(distance):
-    """Distances between lattice points as sqrt(integer): exact, whichever library computed them."""
+    """Distances between lattice points as sqrt(integer): exact, whichever library computed them.
+
+    Parameters
+    ----------
+    distance : array_like
+        Distances between lattice points (pixels or voxels), possibly in float32.
+
+    Returns
+    -------
+    ndarray
+        Float64.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> bool(snap_to_lattice(np.float32(np.sqrt(2))) == np.sqrt(2))
+    True
+    """
     distance = np.asarray(distance, dtype=np.float64)
     return np.sqrt(np.rint(distance * distance))
