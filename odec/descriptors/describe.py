@@ -67,10 +67,39 @@ class GrainDescription:
 
 
 def describe_grain2d(grain, *, texture_orders=(9, 64), st_cycles=1):
-    """Every 2D descriptor of a `odec.grains.grain2d.Grain2D`; see `COLUMNS_2D` for the row.
+    """Every 2D descriptor of one grain (`odec.grains.grain2d.Grain2D`).
 
-    Lengths are in mm (the grain's pixel size); ratios are dimensionless. Raises InputError naming the grain when
-    the descriptors cannot be computed on it (fewer than 30 pixels, a degenerate outline, a centroid outside it).
+    Parameters
+    ----------
+    grain : Grain2D
+        The grain (mask, pixel size in mm, and its exact outline when it came from one).
+    texture_orders : (int, int), optional
+        Harmonics of the texture line (`odec.descriptors.fourier.texture_line`).
+    st_cycles : int, optional
+        Erosion-dilation cycles of the surface texture.
+
+    Returns
+    -------
+    GrainDescription
+        ``row``: one value per `COLUMNS_2D` (lengths in mm, ratios dimensionless, angles in degrees, texture and
+        factors in percent); ``amplitudes``: the radius harmonics over R0; the complex Fourier descriptors and the
+        fractal (divider) steps and perimeters in mm.
+
+    Raises
+    ------
+    InputError
+        Naming the grain, when its descriptors cannot be computed (fewer than 30 pixels, a degenerate outline,
+        a centroid outside it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from odec.grains.grain2d import grain_from_outline
+    >>> t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    >>> grain = grain_from_outline(0.2 * np.cos(t), 0.1 * np.sin(t), 0.005)  # a 0.4 x 0.2 mm ellipse
+    >>> row = describe_grain2d(grain).row
+    >>> round(row["aspect_ratio"], 3), round(row["circularity"], 3), round(row["equivalent_diameter_mm"], 3)
+    (2.0, 0.841, 0.283)
     """
     try:
         return _describe(grain, texture_orders, st_cycles)
@@ -152,10 +181,37 @@ def _describe(grain, texture_orders, st_cycles):
 
 
 def describe_grains(grains, *, progress=None, **options):
-    """Describe many grains; returns (DataFrame of rows, (grains, 128) array of normalised amplitudes).
+    """Describe many 2D grains: a sample is never silently short.
 
-    A grain whose descriptors cannot be computed raises InputError naming it: a sample is never silently short.
-    ``progress(done, total)`` is called after each grain when given.
+    Parameters
+    ----------
+    grains : iterable of Grain2D
+    progress : callable, optional
+        ``progress(done, total)``, called after each grain.
+    **options
+        Passed to `describe_grain2d`.
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        One row per grain, the `COLUMNS_2D`.
+    spectra : (grains, 128) ndarray
+        Each grain's radius harmonics over R0.
+
+    Raises
+    ------
+    InputError
+        Naming the first grain whose descriptors cannot be computed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from odec.grains.grain2d import grain_from_outline
+    >>> t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    >>> grain = grain_from_outline(0.2 * np.cos(t), 0.1 * np.sin(t), 0.005)  # a 0.4 x 0.2 mm ellipse
+    >>> table, spectra = describe_grains([grain, grain])
+    >>> len(table), spectra.shape
+    (2, (2, 128))
     """
     import pandas as pd
 

@@ -65,11 +65,30 @@ class GrainDescription3D:
 
 
 def rao_angularity(outline, *, sides=24):
-    """Angularity of one view in degrees, after Rao, Tutumluer & Kim (2002).
+    """Angularity of one view, after Rao, Tutumluer & Kim (2002).
 
     The outline and its equivalent ellipse (same second moments, same orientation) become polygons of ``sides``
     equal arc-length sides; at each vertex the change of interior angle from the previous vertex is binned in
     10-degree steps and summed. The view's angularity is the outline's sum less the ellipse's (form removed).
+
+    Parameters
+    ----------
+    outline : (M, 2) array_like
+        Closed polygon (any length unit).
+    sides : int, optional
+        Sides of the equivalent polygons.
+
+    Returns
+    -------
+    float
+        Degrees, >= 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    >>> rao_angularity(np.column_stack([np.cos(t), np.sin(t)])), rao_angularity(np.array([[0, 0], [1, 0], [1, 1], [0, 1]]))
+    (0.0, 720.0)
     """
 
     def angle_changes(points):
@@ -113,18 +132,66 @@ def _view_descriptors(silhouette, h):
 
 
 def source_degree(grain):
-    """The degree of the coefficient file a grain came from (a VCCTL ``.dat``), or None for other inputs."""
+    """The degree of the spherical-harmonic coefficient file a grain came from (a VCCTL ``.dat``).
+
+    Parameters
+    ----------
+    grain : Grain3D
+
+    Returns
+    -------
+    int or None
+        None for grains from voxels, CT stacks or meshes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from odec.grains.grain3d import grain_from_voxels
+    >>> print(source_degree(grain_from_voxels(np.pad(np.ones((8, 8, 8), dtype=bool), 1), 0.01)))
+    None
+    """
     coefficients = getattr(grain, "coefficients", None)
     return max(n for n, _ in coefficients) if coefficients else None
 
 
 def describe_grain3d(grain, *, sh_degree=None):
-    """Every 3D descriptor of a `odec.grains.grain3d.Grain3D`; see `COLUMNS_3D`.
+    """Every 3D descriptor of one grain (`odec.grains.grain3d.Grain3D`).
 
-    Lengths in mm. The spherical-harmonic columns are filled for star-shaped grains only; for others
-    ``star_shaped`` is False and the expansion columns are NaN (the expansion would describe another shape).
-    ``sh_degree`` defaults to the degree of the grain's own coefficient file (refit at 20 instead, a degree-30
-    VCCTL grain kept a 31 % maximum surface error on a flat grain, 7 % at 30), else to 20.
+    The spherical-harmonic columns are filled for star-shaped grains only; for others ``star_shaped`` is False
+    and the expansion columns are NaN (the expansion would describe another shape).
+
+    Parameters
+    ----------
+    grain : Grain3D
+        The grain (voxel mask and voxel size in mm).
+    sh_degree : int, optional
+        Degree of the spherical-harmonic expansion; by default the degree of the grain's own coefficient file
+        (refit at 20 instead, a degree-30 VCCTL grain kept a 31 % maximum surface error on a flat grain, 7 % at
+        30), else 20.
+
+    Returns
+    -------
+    GrainDescription3D
+        ``row``: one value per `COLUMNS_3D` (lengths in mm, areas in mm2, volumes in mm3, ratios dimensionless,
+        angles in degrees); the harmonic fit, principal axes, the three views and the surface mesh.
+
+    Raises
+    ------
+    InputError
+        Naming the grain, when its descriptors cannot be computed.
+
+    Examples
+    --------
+    A digitised ball 30 voxels across (its marching-cubes surface is about 2 % short at this size, so Wadell's
+    sphericity comes out just above 1):
+
+    >>> import numpy as np
+    >>> from odec.grains.grain3d import grain_from_voxels
+    >>> zz, yy, xx = np.mgrid[:41, :41, :41]
+    >>> ball = grain_from_voxels((xx - 20) ** 2 + (yy - 20) ** 2 + (zz - 20) ** 2 <= 15 ** 2, 0.01)
+    >>> row = describe_grain3d(ball, sh_degree=8).row
+    >>> round(row["equivalent_diameter_mm"], 2), round(row["wadell_sphericity"], 3), bool(row["star_shaped"])
+    (0.3, 1.007, True)
     """
     if sh_degree is None:
         sh_degree = source_degree(grain) or SH_DEGREE
@@ -200,7 +267,37 @@ def _describe3d(grain, sh_degree):
 
 
 def describe_grains3d(grains, *, progress=None, **options):
-    """Describe many 3D grains; returns (DataFrame of rows, list of GrainDescription3D)."""
+    """Describe many 3D grains.
+
+    Parameters
+    ----------
+    grains : iterable of Grain3D
+    progress : callable, optional
+        ``progress(done, total)``, called after each grain.
+    **options
+        Passed to `describe_grain3d`.
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        One row per grain, the `COLUMNS_3D`.
+    descriptions : list of GrainDescription3D
+
+    Raises
+    ------
+    InputError
+        Naming the first grain whose descriptors cannot be computed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from odec.grains.grain3d import grain_from_voxels
+    >>> zz, yy, xx = np.mgrid[:41, :41, :41]
+    >>> ball = grain_from_voxels((xx - 20) ** 2 + (yy - 20) ** 2 + (zz - 20) ** 2 <= 15 ** 2, 0.01)
+    >>> table, descriptions = describe_grains3d([ball], sh_degree=8)
+    >>> len(table), len(descriptions)
+    (1, 1)
+    """
     import pandas as pd
 
     grains = list(grains)
