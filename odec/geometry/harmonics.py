@@ -14,7 +14,32 @@ from ..errors import InputError
 
 
 def read_anm(path):
-    """Read a coefficient file; return ``{(n, m): complex}``. Refuses missing lines, NaN and bad fields."""
+    """Read a spherical-harmonic coefficient file (VCCTL's ``n m Re Im`` lines).
+
+    Parameters
+    ----------
+    path : str or path
+        The file.
+
+    Returns
+    -------
+    dict of (int, int) to complex
+        ``{(n, m): a_nm}`` for every 0 <= n <= degree, -n <= m <= n (file units).
+
+    Raises
+    ------
+    InputError
+        Naming the file and line: unreadable, a line not ``n m Re Im``, NaN, an order outside [-n, n], no
+        coefficient, or a coefficient missing.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "grain.dat"
+    >>> _ = path.write_text(format_anm({(0, 0): 3.5, (1, -1): 0.1j, (1, 0): 0.0, (1, 1): 0.1j}))
+    >>> read_anm(path)[(1, 1)]
+    0.1j
+    """
     path = Path(path)
     try:
         lines = path.read_text().splitlines()
@@ -48,7 +73,22 @@ def read_anm(path):
 
 
 def format_anm(coefficients):
-    """Coefficient text in the VCCTL ``n m Re Im`` layout (n ascending, m from -n to n), readable by read_anm."""
+    """Coefficients as text in VCCTL's ``n m Re Im`` layout (n ascending, m from -n to n), readable by `read_anm`.
+
+    Parameters
+    ----------
+    coefficients : dict of (int, int) to complex
+        ``{(n, m): a_nm}``; orders left out are written as 0.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> print(format_anm({(0, 0): 3.5}), end="")
+    0 0 3.500000000000e+00 0.000000000000e+00
+    """
     degree = max(n for n, _ in coefficients)
     lines = []
     for n in range(degree + 1):
@@ -59,12 +99,30 @@ def format_anm(coefficients):
 
 
 def normalised_legendre(degree, x):
-    """P_n^m(x) for 0 <= m <= n <= degree, normalised so that the integral of P^2 over [-1, 1] is 1, with the
-    Condon-Shortley phase: array (degree + 1, degree + 1, points), [n, m], zero for m > n.
+    """Normalised associated Legendre functions P_n^m(x), 0 <= m <= n <= degree, with the Condon-Shortley phase.
 
-    The standard stable recurrences (m = n, then n = m + 1, then upwards in n). The same numbers as SciPy's
-    ``assoc_legendre_p_all(..., norm=True)``, which computes the negative orders too (four times slower here) and
-    returns 1 for every degree at exactly x = +-1 (SciPy 1.17), putting spikes at the poles of surfaces.
+    Normalised so that the integral of P^2 over [-1, 1] is 1, by the standard stable recurrences (m = n, then
+    n = m + 1, then upwards in n). The same numbers as SciPy's ``assoc_legendre_p_all(..., norm=True)``, which
+    computes the negative orders too (four times slower here) and returns 1 for every degree at exactly
+    x = +-1 (SciPy 1.17), putting spikes at the poles of surfaces.
+
+    Parameters
+    ----------
+    degree : int
+    x : array_like
+        Points in [-1, 1] (cos theta).
+
+    Returns
+    -------
+    ndarray
+        Shape (degree + 1, degree + 1) + x.shape, indexed [n, m]; zero for m > n.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> table = normalised_legendre(2, np.array([0.0, 1.0]))
+    >>> table[1, 0].round(6).tolist(), table[2, 0].round(6).tolist()
+    ([0.0, 1.224745], [-0.790569, 1.581139])
     """
     x = np.asarray(x, dtype=float)
     s = np.sqrt(np.clip(1.0 - x * x, 0.0, None))
@@ -83,11 +141,29 @@ def normalised_legendre(degree, x):
 
 
 def sh_radius(coefficients, theta, phi):
-    """r(theta, phi) (file units) on arrays of polar angle ``theta`` and azimuth ``phi``.
+    """The surface r(theta, phi) = Re sum a_nm Y_n^m(theta, phi) of a set of coefficients.
 
-    Re sum_{n, m} a_nm Y_n^m, computed as Re sum_{m >= 0} c_nm P_n^m(cos theta) e^(i m phi) / sqrt(2 pi) with
-    c_n0 = a_n0 and c_nm = a_nm + (-1)^m conj(a_n,-m) (Y_n^-m = (-1)^m conj(Y_n^m)): exact for any coefficients,
-    and many times faster than summing scipy's sph_harm_y.
+    Computed as Re sum_{m >= 0} c_nm P_n^m(cos theta) e^(i m phi) / sqrt(2 pi) with c_n0 = a_n0 and
+    c_nm = a_nm + (-1)^m conj(a_n,-m) (Y_n^-m = (-1)^m conj(Y_n^m)): exact for any coefficients, and many times
+    faster than summing SciPy's ``sph_harm_y``.
+
+    Parameters
+    ----------
+    coefficients : dict of (int, int) to complex
+    theta, phi : array_like
+        Polar angle from +z and azimuth (radians), broadcast together.
+
+    Returns
+    -------
+    ndarray
+        r in the coefficients' units, the broadcast shape of ``theta`` and ``phi``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sphere = {(0, 0): 2 * np.sqrt(np.pi)}  # r = 1: a_00 Y_0^0 with Y_0^0 = 1 / (2 sqrt(pi))
+    >>> sh_radius(sphere, [0.0, 1.0, 2.0], 0.5).round(12).tolist()
+    [1.0, 1.0, 1.0]
     """
     theta, phi = np.broadcast_arrays(np.asarray(theta, float), np.asarray(phi, float))
     degree = max(n for n, _ in coefficients)
@@ -112,10 +188,37 @@ def sh_radius(coefficients, theta, phi):
 
 
 def voxelize_sh(coefficients, *, voxels_across=100, grid=(181, 361)):
-    """Boolean voxel mask of a star-shaped SH grain, ``voxels_across`` voxels across its equivalent diameter.
+    """Voxel mask of a star-shaped spherical-harmonic grain.
 
-    Returns ``(mask, voxel_size)`` with the voxel size in file units. A voxel is inside when its centre's distance
-    from the expansion centre is below r in its direction (r interpolated from a ``grid`` of (theta, phi)).
+    A voxel is inside when its centre's distance from the expansion centre is below r in its direction (r
+    interpolated from a ``grid`` of (theta, phi)).
+
+    Parameters
+    ----------
+    coefficients : dict of (int, int) to complex
+    voxels_across : int, optional
+        Voxels across the grain's equivalent diameter.
+    grid : (int, int), optional
+        Samples of theta and phi for the interpolation.
+
+    Returns
+    -------
+    mask : 3D bool ndarray
+    voxel_size : float
+        In the coefficients' units.
+
+    Raises
+    ------
+    InputError
+        When r <= 0 somewhere (not a star-shaped grain).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sphere = {(0, 0): 2 * np.sqrt(np.pi)}  # r = 1: a_00 Y_0^0 with Y_0^0 = 1 / (2 sqrt(pi))
+    >>> mask, h = voxelize_sh(sphere, voxels_across=20)
+    >>> round(h, 3), round(float(mask.sum() * h ** 3) / (4 / 3 * np.pi), 2)
+    (0.1, 1.0)
     """
     theta = np.linspace(0.0, np.pi, grid[0])
     phi = np.linspace(0.0, 2.0 * np.pi, grid[1])

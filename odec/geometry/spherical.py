@@ -16,7 +16,29 @@ from .harmonics import normalised_legendre, sh_radius
 
 
 def to_spherical(points):
-    """(r, theta, phi) of points (N, 3) given as (x, y, z) = array axes 0, 1, 2 relative to the centre."""
+    """Spherical coordinates of points relative to the centre.
+
+    Parameters
+    ----------
+    points : (N, 3) ndarray
+        (x, y, z) = array axes 0, 1, 2 (length unit L).
+
+    Returns
+    -------
+    r : (N,) ndarray
+        L.
+    theta : (N,) ndarray
+        Polar angle from +z (radians, in [0, pi]).
+    phi : (N,) ndarray
+        Azimuth from +x (radians, in [0, 2 pi)).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r, theta, phi = to_spherical(np.array([[0.0, 0.0, 2.0], [1.0, 0.0, 0.0]]))
+    >>> r.tolist(), theta.round(4).tolist(), phi.tolist()
+    ([2.0, 1.0], [0.0, 1.5708], [0.0, 0.0])
+    """
     x, y, z = points[:, 0], points[:, 1], points[:, 2]
     r = np.sqrt(x * x + y * y + z * z)
     theta = np.arccos(np.clip(z / np.where(r > 0, r, 1.0), -1.0, 1.0))
@@ -85,8 +107,34 @@ def _spread_in_direction(points, count, seed):
 
 
 def fit_function(values, theta, phi, degree):
-    """Least-squares real expansion sum a_nm Y_n^m of ``values`` given at directions (theta, phi); returns the
-    coefficient dict (a_{n,-m} = (-1)^m conj(a_nm))."""
+    """Least-squares real expansion sum a_nm Y_n^m of values given at directions.
+
+    Parameters
+    ----------
+    values : (N,) array_like
+        The function at each direction (any unit).
+    theta, phi : (N,) array_like
+        Polar angle and azimuth (radians).
+    degree : int
+        Highest degree n.
+
+    Returns
+    -------
+    dict of (int, int) to complex
+        ``{(n, m): a_nm}`` with a_{n,-m} = (-1)^m conj(a_nm), in the unit of ``values``.
+
+    Examples
+    --------
+    A constant 1 is a_00 Y_0^0 with a_00 = 2 sqrt(pi):
+
+    >>> import numpy as np
+    >>> directions = np.random.default_rng(0).normal(size=(4000, 3))
+    >>> directions /= np.linalg.norm(directions, axis=1)[:, None]
+    >>> spheroid = directions * [2.0, 1.0, 1.0]  # surface points of a prolate spheroid, semi-axes 2, 1, 1
+    >>> coefficients = fit_function(np.ones(200), *to_spherical(directions[:200])[1:], 2)
+    >>> round(abs(coefficients[(0, 0)]), 4), round(abs(coefficients[(2, 0)]), 6)
+    (3.5449, 0.0)
+    """
     design, keys = _design(int(degree), theta, phi)
     solution, *_ = np.linalg.lstsq(design, values, rcond=None)
     return _coefficients(solution, keys)
@@ -103,10 +151,41 @@ def _coefficients(solution, keys):
 
 
 def fit_harmonics(points, degree, *, oversampling=4, seed=0):
-    """Least-squares expansion r(theta, phi) of surface points (N, 3) relative to the expansion centre.
+    """Least-squares expansion r(theta, phi) of surface points about the expansion centre.
 
     Fits points spread evenly in direction (about ``oversampling`` x (degree + 1)^2 direction cells, one point per
-    cell), and measures the errors on all the other points (held out from the fit, at most as many again).
+    cell), and measures the errors on the other points (held out from the fit, at most as many again).
+
+    Parameters
+    ----------
+    points : (N, 3) array_like
+        Surface points relative to the centre (length unit L).
+    degree : int
+        Highest degree, 0 to 60.
+    oversampling : int, optional
+        Direction cells per unknown.
+    seed : int, optional
+        Seed of the held-out sample.
+
+    Returns
+    -------
+    HarmonicFit
+        Coefficients (L), and the RMS and maximum error of r on the held-out points (L).
+
+    Raises
+    ------
+    InputError
+        On a bad degree, a point at the centre, or too few directions for the coefficients.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> directions = np.random.default_rng(0).normal(size=(4000, 3))
+    >>> directions /= np.linalg.norm(directions, axis=1)[:, None]
+    >>> spheroid = directions * [2.0, 1.0, 1.0]  # surface points of a prolate spheroid, semi-axes 2, 1, 1
+    >>> fit = fit_harmonics(spheroid, 8)
+    >>> round(fit.mean_radius, 3), fit.rms_error < 0.01, fit.degree_spectrum()[:3].round(4).tolist()
+    (1.209, True, [1.0, 0.0, 0.0374])
     """
     if not isinstance(degree, (int, np.integer)) or degree < 0 or degree > 60:
         raise InputError(f"spherical-harmonic degree must be a whole number in 0..60, got {degree!r}")
@@ -134,7 +213,38 @@ def fit_harmonics(points, degree, *, oversampling=4, seed=0):
 
 
 def reconstruction_mesh(coefficients, *, subdivisions=4, centre=(0.0, 0.0, 0.0)):
-    """Vertices and faces of the surface r(theta, phi) on an icosphere of directions (2562 vertices at 4)."""
+    """The surface r(theta, phi) of an expansion as a triangle mesh over an icosphere of directions.
+
+    Parameters
+    ----------
+    coefficients : dict of (int, int) to complex
+        ``{(n, m): a_nm}`` (length unit L).
+    subdivisions : int, optional
+        Icosphere subdivisions (2562 vertices at 4).
+    centre : (3,) array_like, optional
+        Where the expansion centre goes (L).
+
+    Returns
+    -------
+    vertices : (V, 3) ndarray
+        L.
+    faces : (F, 3) int ndarray
+
+    Raises
+    ------
+    InputError
+        When r <= 0 in some direction (not a star-shaped surface).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> directions = np.random.default_rng(0).normal(size=(4000, 3))
+    >>> directions /= np.linalg.norm(directions, axis=1)[:, None]
+    >>> spheroid = directions * [2.0, 1.0, 1.0]  # surface points of a prolate spheroid, semi-axes 2, 1, 1
+    >>> vertices, faces = reconstruction_mesh(fit_harmonics(spheroid, 8).coefficients)
+    >>> vertices.shape, faces.shape, round(float(vertices[:, 0].max()), 2)
+    ((2562, 3), (5120, 3), 1.99)
+    """
     import trimesh
 
     sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
