@@ -315,9 +315,27 @@ def cmd_clump(args):
 
     mask, h = load_grain_mask(args.grain, voxel_size_mm=args.voxel_size, voxels_across=args.voxels_across,
                               size_mm=args.size_mm)
-    result = odec_clump(mask, coverage=args.coverage, max_spheres=args.max_spheres,
-                        min_radius_ratio=args.min_radius_ratio, candidates=args.candidates,
-                        protrusion=args.protrusion)
+    if args.for_dem:
+        from .clumps.dem import clump_for_dem
+
+        if args.min_radius_ratio:
+            raise OdecError("--for-dem chooses the smallest sphere itself; leave out --min-radius-ratio")
+        choice = clump_for_dem(mask, coverage=args.coverage, max_spheres=args.max_spheres,
+                               candidates=args.candidates, protrusion=args.protrusion)
+        word = "discs" if mask.ndim == 2 else "spheres"
+        print(f"{'smallest r / r_eq':>17} {word:>8} {'smallest r (mm)':>16} {'coverage':>9} {'DEM cost':>9}")
+        for k, row in enumerate(choice.options):
+            cost = "-" if not row["reached_target"] else f"{row['relative_cost']:.2f}"
+            mark = "  <- chosen" if k == choice.chosen else ("" if row["reached_target"] else "  (misses the target)")
+            print(f"{row['min_radius_ratio']:>17.2f} {row['spheres']:>8} {row['smallest_radius'] * h:>16.4g} "
+                  f"{row['coverage']:>9.4f} {cost:>9}{mark}")
+        print("DEM cost: sub-spheres / smallest radius, against the plain clump (the time step goes with the "
+              "smallest sub-sphere)")
+        result = choice.clump
+    else:
+        result = odec_clump(mask, coverage=args.coverage, max_spheres=args.max_spheres,
+                            min_radius_ratio=args.min_radius_ratio, candidates=args.candidates,
+                            protrusion=args.protrusion)
     report = clump_report(mask, result, h, density=args.density)
     paths = write_clump_files(report, mask, args.output)
     word = "discs" if mask.ndim == 2 else "spheres"
@@ -584,6 +602,9 @@ def build_parser():
     p.add_argument("--size-mm", type=float, help="rescale a .dat grain to this equivalent diameter (mm); without "
                                                  "it its coefficients (which state no unit) are read as mm")
     p.add_argument("--density", type=float, default=2500.0, help="grain density for mass properties (kg/m3)")
+    p.add_argument("--for-dem", action="store_true",
+                   help="choose the smallest sphere allowed so that the clump meets --coverage at the lowest DEM "
+                        "cost (sub-spheres / smallest radius); prints every option tried")
     p.add_argument("--protrusion", type=float, default=0.0,
                    help="voxels added to each inscribed radius: fewer spheres, more excess (default 0)")
     p.add_argument("--candidates", choices=["maximal-balls", "skeleton", "all"], default="maximal-balls",

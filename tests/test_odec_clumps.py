@@ -217,3 +217,42 @@ def test_two_grains_refused():
 def test_bad_targets_refused(kwargs, message):
     with pytest.raises(InputError, match=message):
         odec_clump(ball(5), **kwargs)
+
+
+def test_clump_for_dem_takes_the_cheapest_clump_that_meets_the_target():
+    from odec.clumps.dem import clump_for_dem
+
+    mask, _ = real_grain(13, 40)
+    choice = clump_for_dem(mask, coverage=0.9)
+    plain = choice.options[0]
+    assert plain["min_radius_ratio"] == 0.0 and plain["relative_cost"] == 1.0
+    chosen = choice.options[choice.chosen]
+    assert chosen["reached_target"] and choice.clump.reached_target and choice.clump.coverage >= 0.9
+    reached = [row for row in choice.options if row["reached_target"]]
+    assert chosen["relative_cost"] == min(row["relative_cost"] for row in reached) <= 1.0
+    cost = choice.clump.n_spheres / choice.clump.radii_vox.min()
+    assert cost == pytest.approx(chosen["relative_cost"] * plain["spheres"] / plain["smallest_radius"])
+    assert choice.clump.radii_vox.min() >= plain["smallest_radius"]
+
+
+def test_clump_for_dem_falls_back_to_the_plain_clump_and_refuses_bad_ratios():
+    from odec.clumps.dem import clump_for_dem
+
+    zz, yy, xx = np.mgrid[:20, :20, :56]
+    grain = ((xx - 28) / 26) ** 2 + ((yy - 10) / 8) ** 2 + ((zz - 10) / 8) ** 2 <= 1  # a 3:1 prolate ellipsoid
+    # no sphere of 0.9 r_eq fits in it (its inscribed radius is 8 voxels, r_eq 11.5): that option misses
+    choice = clump_for_dem(grain, coverage=0.95, ratios=(0.9,))
+    assert choice.chosen == 0 and not choice.options[1]["reached_target"] and choice.options[1]["note"]
+    with pytest.raises(InputError, match=r"\[0, 1\)"):
+        clump_for_dem(grain, ratios=(1.5,))
+
+
+def test_odec_clump_for_dem_prints_the_options(tmp_path, capsys):
+    out = tmp_path / "g"
+    assert main(["clump", str(VCCTL / "MA106A-1-fine-anm-00013.dat"), "--size-mm", "0.4", "--voxels-across", "40",
+                 "--coverage", "0.9", "--for-dem", "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "<- chosen" in printed and "DEM cost" in printed and (tmp_path / "g.multisphere").exists()
+    assert main(["clump", str(VCCTL / "MA106A-1-fine-anm-00013.dat"), "--for-dem", "--min-radius-ratio", "0.2",
+                 "-o", str(out)]) == 1
+    assert "leave out --min-radius-ratio" in capsys.readouterr().err
