@@ -24,7 +24,8 @@ def test_the_manual_builds_with_every_link_resolved(tmp_path):
 # The pure modules whose every public function has a numpydoc docstring (Parameters, Returns, Examples) with an
 # example that runs: the API reference (docs/reference/) renders them, and their examples run here as doctests.
 NUMPYDOC_MODULES = ("odec.descriptors.fourier", "odec.descriptors.shape2d", "odec.descriptors.shape3d", "odec.stats",
-                    "odec.clumps.mass", "odec.clumps.coverage", "odec.clumps.dem", "odec.geometry.outline",
+                    "odec.clumps.mass", "odec.clumps.coverage", "odec.clumps.dem", "odec.clumps.io",
+                    "odec.clumps.skeleton", "odec.clumps.builtin", "odec.geometry.outline",
                     "odec.geometry.distance",
                     "odec.geometry.harmonics", "odec.geometry.spherical",
                     "odec.descriptors.describe", "odec.descriptors.describe3d", "odec.shear.analysis")

@@ -171,7 +171,29 @@ BUILTIN_CLUMPS = {
 
 
 def builtin_clump(key):
-    """Return the built-in clump ``key`` (one of ``BUILTIN_CLUMPS``)."""
+    """One of the clumps the dissertation prints (tables 7.4-7.8), by key.
+
+    Parameters
+    ----------
+    key : str
+        One of `BUILTIN_CLUMPS` (``odec clumps`` lists them).
+
+    Returns
+    -------
+    BuiltinClump
+        Its spheres (x, y, z, r) as printed, material, dimension, coverage and source table.
+
+    Raises
+    ------
+    InputError
+        On an unknown key, listing the known ones.
+
+    Examples
+    --------
+    >>> clump = builtin_clump("daytona-beach-3d-1")
+    >>> clump.dimension, len(clump.radii), clump.source
+    (3, 39, 'Das, table 7.8, particle 1')
+    """
     try:
         return BUILTIN_CLUMPS[key]
     except KeyError:

@@ -8,7 +8,31 @@ from ..errors import InputError
 
 
 def parse_multisphere(text, *, source="clump file"):
-    """Parse multisphere text into ``(centres (n, 3), radii (n,))``; refuse NaN, r <= 0 and empty input."""
+    r"""Spheres from multisphere text: one sphere per line, ``x y z r`` (commas allowed), '#' starts a comment.
+
+    Parameters
+    ----------
+    text : str
+    source : str, optional
+        What the text is, for messages.
+
+    Returns
+    -------
+    centres : (n, 3) ndarray
+    radii : (n,) ndarray
+        In the text's length unit.
+
+    Raises
+    ------
+    InputError
+        Naming ``source`` and the line: not four numbers, NaN or infinite, a radius <= 0, or no sphere at all.
+
+    Examples
+    --------
+    >>> centres, radii = parse_multisphere("# two spheres\n0 0 0 0.5\n0.3, 0, 0, 0.4\n")
+    >>> centres.tolist(), radii.tolist()
+    ([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]], [0.5, 0.4])
+    """
     rows = []
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.split("#", 1)[0].strip()
@@ -33,7 +57,31 @@ def parse_multisphere(text, *, source="clump file"):
 
 
 def read_multisphere(path):
-    """Read a multisphere file; return ``(centres (n, 3), radii (n,))`` in the file's length unit."""
+    """Spheres from a multisphere file (`parse_multisphere`).
+
+    Parameters
+    ----------
+    path : str or path
+
+    Returns
+    -------
+    centres : (n, 3) ndarray
+    radii : (n,) ndarray
+        In the file's length unit.
+
+    Raises
+    ------
+    InputError
+        Naming the file, when it cannot be read or holds a bad line.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "clump.multisphere"
+    >>> write_multisphere(path, [[0, 0, 0], [0.3, 0, 0]], [0.5, 0.4])
+    >>> read_multisphere(path)[1].tolist()
+    [0.5, 0.4]
+    """
     path = Path(path)
     try:
         text = path.read_text()
@@ -43,7 +91,25 @@ def read_multisphere(path):
 
 
 def format_multisphere(centres, radii, *, comment=None):
-    """Render spheres as multisphere text (``x y z r`` per line, full float precision)."""
+    """Spheres as multisphere text: ``x y z r`` per line, 10 significant digits, a comment first if given.
+
+    Parameters
+    ----------
+    centres : (n, 3) array_like
+    radii : (n,) array_like
+    comment : str, optional
+        Written as '#' lines.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> print(format_multisphere([[0, 0, 0]], [0.5], comment="one sphere"), end="")
+    # one sphere
+    0 0 0 0.5
+    """
     centres = np.asarray(centres, dtype=float)
     radii = np.asarray(radii, dtype=float)
     lines = [f"# {line}" for line in (comment or "").splitlines()]
@@ -52,5 +118,25 @@ def format_multisphere(centres, radii, *, comment=None):
 
 
 def write_multisphere(path, centres, radii, *, comment=None):
-    """Write spheres to ``path`` in the LIGGGHTS multisphere format."""
+    r"""Write spheres to a file in the LIGGGHTS multisphere format (`format_multisphere`).
+
+    Parameters
+    ----------
+    path : str or path
+    centres : (n, 3) array_like
+    radii : (n,) array_like
+    comment : str, optional
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "one.multisphere"
+    >>> write_multisphere(path, [[0, 0, 0]], [0.5])
+    >>> path.read_text()
+    '0 0 0 0.5\n'
+    """
     Path(path).write_text(format_multisphere(centres, radii, comment=comment))

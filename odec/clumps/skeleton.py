@@ -25,12 +25,41 @@ def _neighbour_offsets(ndim):
 
 
 def maximal_ball_centres(mask, radius=None, *, slack=0.3):
-    """Boolean array of the centres of maximal inscribed balls.
+    r"""The centres of maximal inscribed balls of a grain.
 
     The distance transform is 1-Lipschitz, so a neighbour's ball nearly contains p's along the gradient everywhere
     but on the ridge; p is kept when every neighbour q has r_q < r_p + |p - q| - ``slack`` (voxels). ``slack = 0``
     keeps most grain points; the default 0.3 keeps a thin ridge yet reaches into corners (measured on a 200 x 200
     pixel grain: 297 candidates and 10 discs to 98 %, where 0.5 left 85 candidates that could not reach 98 %).
+
+    Parameters
+    ----------
+    mask : bool ndarray
+        One grain, 2D or 3D.
+    radius : ndarray, optional
+        Its inscribed-radius field, when already computed.
+    slack : float, optional
+        Pixels/voxels.
+
+    Returns
+    -------
+    bool ndarray
+        The shape of ``mask``, True at the centres.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rectangle = np.zeros((9, 21), dtype=bool)
+    >>> rectangle[1:8, 1:20] = True
+    >>> centres = maximal_ball_centres(rectangle)  # the middle row and the diagonals to the corners
+    >>> print("\n".join("".join(".#"[int(v)] for v in row) for row in centres[1:8, 1:20]))
+    #.................#
+    .#...............#.
+    ..#.............#..
+    ...#############...
+    ..#.............#..
+    .#...............#.
+    #.................#
     """
     radius = inscribed_radius(mask) if radius is None else radius
     keep = mask.copy()
@@ -42,7 +71,26 @@ def maximal_ball_centres(mask, radius=None, *, slack=0.3):
 
 
 def library_skeleton(mask):
-    """scikit-image's skeleton: ``medial_axis`` in 2D, ``skeletonize`` (Lee 1994) in 3D."""
+    """scikit-image's skeleton of a grain: ``medial_axis`` in 2D, ``skeletonize`` (Lee 1994) in 3D.
+
+    Parameters
+    ----------
+    mask : bool ndarray
+        One grain, 2D or 3D.
+
+    Returns
+    -------
+    bool ndarray
+        The shape of ``mask``, True on the skeleton.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rectangle = np.zeros((9, 21), dtype=bool)
+    >>> rectangle[1:8, 1:20] = True
+    >>> bool(library_skeleton(rectangle)[4, 5:16].all())
+    True
+    """
     from skimage.morphology import medial_axis, skeletonize
 
     if mask.ndim == 2:
@@ -85,17 +133,28 @@ def das_skeleton(mask, *, threshold=10, tolerance=1.0, candidates=None):
 
     Parameters
     ----------
-    mask : bool array, 2D or 3D
-    threshold : int
+    mask : bool ndarray
+        One grain, 2D or 3D.
+    threshold : int, optional
         2D: boundary points closer than this along the outline count as adjacent (the dissertation used 10 pixels).
-    tolerance : float
+    tolerance : float, optional
         Boundary points within [Dmin, Dmin + tolerance] of the point are its nearest ones (pixels/voxels).
-    candidates : bool array, optional
+    candidates : bool ndarray, optional
         Where to evaluate; restricting it (e.g. to `maximal_ball_centres`) is much faster.
 
     Returns
     -------
-    bool array, True on the skeleton.
+    bool ndarray
+        True on the skeleton.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rectangle = np.zeros((13, 41), dtype=bool)
+    >>> rectangle[1:12, 1:40] = True
+    >>> skeleton = das_skeleton(rectangle)
+    >>> bool(skeleton[6, 10:31].all()), bool(skeleton[2].any())
+    (True, False)
     """
     check_grain_mask(mask)
     where = mask if candidates is None else (mask & candidates)
