@@ -64,7 +64,8 @@ def run_lever(name, out, args):
     started = time.monotonic()
     proc = subprocess.run(command, capture_output=True, text=True)
     wall = time.monotonic() - started
-    run_dirs = [p for p in (out / name).iterdir() if p.is_dir()] if (out / name).is_dir() else []
+    runs = out / name / "runs"  # the test's folder, named by its key
+    run_dirs = [p for p in runs.iterdir() if p.is_dir()] if runs.is_dir() else []
     record = json.loads((run_dirs[0] / "run.json").read_text()) if len(run_dirs) == 1 else {}
     reason = (proc.stderr.strip().splitlines() or ["no output"])[-1]
     if "results" not in record:  # the run itself failed (lost atoms, an error): no cost to compare

@@ -13,7 +13,7 @@ from .validation import no_control_characters
 # The main job is sized to finish in about 10 minutes on 2 cores (the Daytona clumps dominate: 39 spheres each).
 DEMO_GRAINS = 250
 DEMO_BOX_MM = 2.8
-DEMO_SHEAR_MM = None  # the default, 0.15 of the box length
+DEMO_SHEAR_MM = None  # the default, 0.4 of the box length
 
 
 def _setting_help(setting, default):
@@ -35,8 +35,8 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
     parser.add_argument("--sigma-kpa", type=float, nargs="+",
                         help="normal stresses (kPa); default the protocol's (150 200 250 in 3D)")
     parser.add_argument("--assemblies", type=int, default=None,
-                        help="assemblies (seeds seed, seed+1, ...), each with its own envelope; default 1, the "
-                             "dissertation protocol 3")
+                        help="assemblies (seeds seed, seed+1, ...), each with its own envelope, and the mean "
+                             "angle with its 95 %% interval; default the protocol's, 3")
     parser.add_argument("--d50-mm", type=float, default=0.375, help="median grain size (mm), default 0.375")
     parser.add_argument("--cu", type=float, default=1.5, help="uniformity coefficient D60/D10, default 1.5")
     parser.add_argument("--sizes-mm", type=float, nargs="+", help="explicit size classes (mm), with --fractions")
@@ -44,7 +44,7 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
     parser.add_argument("--box-mm", type=float, nargs=2, metavar=("L", "W"),
                         help=f"box plan length and width (mm), default {box_mm} {box_mm} or the protocol's")
     parser.add_argument("--shear-mm", type=float, default=shear_mm,
-                        help="shear displacement (mm); default " + ("0.15 x box length, or the protocol's"
+                        help="shear displacement (mm); default " + ("0.4 x box length, or the protocol's"
                                                                      if shear_mm is None else f"{shear_mm}"))
     # every other option sets one ShearSettings field and is made from its schema (odec.shear.settings); left
     # out, it takes the protocol's value, then the field's default
@@ -101,14 +101,15 @@ def _settings(args):
 
 
 def _protocol_shear(args, settings, shape):
-    """The protocol's shear distance for this shape when --shear-mm was not given."""
+    """The protocol's shear distance for this shape when --shear-mm was not given: its own box's distance, scaled
+    to this box's length as campaigns do (the same fraction of the length)."""
     from dataclasses import replace
 
     from .shear.protocols import get_protocol
 
     if args.shear_mm is not None:
         return settings
-    shear = get_protocol(args.protocol).shear_for(settings.dimension, shape.is_sphere)
+    shear = get_protocol(args.protocol).shear_for_box(settings.dimension, shape.is_sphere, settings.box_length_mm)
     return settings if shear is None else replace(settings, shear_displacement_mm=shear)
 
 
@@ -148,7 +149,8 @@ def cmd_shear(args):
     from dataclasses import replace
 
     from .shear.protocols import get_protocol
-    from .shear.run import load_shape, run_shear_series
+    from .shear.run import load_shape
+    from .shear.series import finish_series, run_specs, series_specs
     from .shear.setup import sample_size
     from .stats import mean_spread
 
@@ -168,16 +170,23 @@ def cmd_shear(args):
           f"{args.sigma_kpa} kPa, sheared {settings.shear_mm:g} mm, {assemblies} assembl"
           f"{'y' if assemblies == 1 else 'ies'} -> {args.output}")
     print(f"odec shear: {sample_size(settings, shape).describe()}")
-    angles = []
+    # every assembly's tests in one pool, through the executor campaigns use: folders OUTPUT/runs/<key>, locks, and
+    # a run that was interrupted resumes where it stopped when the same command is given again
+    specs = []
     for k in range(assemblies):
-        out = Path(args.output) if assemblies == 1 else Path(args.output) / f"a{k + 1}"
         each = replace(settings, seed=settings.seed + k)
         if args.sample and k:
             each, shape = _library_shape(args, each)
-        series = run_shear_series(each, args.sigma_kpa, shape, out, workers=args.workers,
-                                  timeout=args.timeout, progress=_progress(len(args.sigma_kpa)),
-                                  source_clump_text=source)
-        _print_series(shape.name if assemblies == 1 else f"{shape.name} assembly {k + 1} (seed {each.seed})",
+        specs.append((k, shape, series_specs(each, args.sigma_kpa, shape, source_clump_text=source)))
+    flat = [spec for _, _, group in specs for spec in group]
+    results = dict(zip((spec.key for spec in flat),
+                       run_specs(flat, args.output, workers=args.workers, timeout=args.timeout,
+                                 progress=_progress(len(flat)), stream=sys.stderr)))
+    angles = []
+    for k, shape, group in specs:
+        out = Path(args.output) if assemblies == 1 else Path(args.output) / f"a{k + 1}"
+        series = finish_series([results[spec.key] for spec in group], out)
+        _print_series(shape.name if assemblies == 1 else f"{shape.name} assembly {k + 1} (seed {settings.seed + k})",
                       series)
         angles.append(series.envelope.phi_peak_deg)
     if assemblies > 1:
@@ -190,10 +199,11 @@ def cmd_shear(args):
 def _print_series(name, series):
     env = series.envelope
     for test in series.tests:
+        where = f"{test.sigma_kpa:g} kPa ({test.run_dir})"
         if not test.accepted:
-            print(f"warning: {test.run_dir.name} is left out of the envelope: {test.rejection}", file=sys.stderr)
+            print(f"warning: {where} is left out of the envelope: {test.rejection}", file=sys.stderr)
         elif not test.summary.peak_reached:
-            print(f"warning: {test.run_dir.name}: the shear stress was still rising when the test stopped; its "
+            print(f"warning: {where}: the shear stress was still rising when the test stopped; its "
                   f"maximum is a lower bound of the peak (shear further: --shear-mm)", file=sys.stderr)
     print(series.table.drop(columns=["run_dir", "rejected_because"]).round(3).to_string(index=False))
     good = [t for t in series.tests if t.accepted]
@@ -209,33 +219,33 @@ def _print_series(name, series):
 def cmd_demo(args):
     """The README's main job: spheres against the Daytona Beach clump of table 7.8, beside table 7.3."""
     from .atomic import write_json_atomic
-    from .shear.run import finish_series, load_shape, run_shear_jobs, series_jobs
+    from .shear.run import load_shape
+    from .shear.series import finish_series, run_specs, series_specs
 
     settings = _settings(args)
     out = Path(args.output)
     materials = (("daytona-beach-3d-1", "Daytona Beach sand"), ("spheres", "Rounded particles"))
-    jobs = {}
+    groups = {}
     for particles, label in materials:
         shape, _ = load_shape(particles)
-        jobs[label] = series_jobs(settings, args.sigma_kpa, shape, out / shape.name)
+        groups[label] = (shape, series_specs(settings, args.sigma_kpa, shape))
         print(f"odec demo: {label}: {shape.name}, {len(shape.radii)} sphere(s) per grain", flush=True)
+    flat = [spec for _, group in groups.values() for spec in group]
     print(f"odec demo: {settings.grains} grains per test in a {settings.box_length_mm} x {settings.box_width_mm} mm "
-          f"box, sigma {args.sigma_kpa} kPa, {len(args.sigma_kpa) * len(materials)} LIGGGHTS runs "
+          f"box, sigma {args.sigma_kpa} kPa, {len(flat)} LIGGGHTS runs "
           f"(clumps first, {args.workers or os.cpu_count()} at once)", flush=True)
-    ordered = [job for label_jobs in jobs.values() for job in label_jobs]  # clumps first: they take longest
-    results = run_shear_jobs(ordered, workers=args.workers, timeout=args.timeout, progress=_progress(len(ordered)))
+    results = dict(zip((spec.key for spec in flat),
+                       run_specs(flat, out, workers=args.workers, timeout=args.timeout,
+                                 progress=_progress(len(flat)), stream=sys.stderr)))
     envelopes = {}
-    start = 0
-    for label, label_jobs in jobs.items():  # results come back in job order
-        mine = results[start:start + len(label_jobs)]
-        start += len(label_jobs)
-        series = finish_series(mine, out / label_jobs[0].shape.name)
+    for label, (shape, group) in groups.items():
+        series = finish_series([results[spec.key] for spec in group], out / shape.name)
         _print_series(label, series)
         envelopes[label] = series.envelope
-    if settings.grains < 800 or settings.shear_mm < 0.15 * settings.box_length_mm:
+    if settings.grains < 800:
         print(f"note: {settings.grains} grains per test (the dissertation used 800) sheared {settings.shear_mm:g} mm, "
-              f"so that the job finishes in minutes on 2 cores; 'odec demo --grains 800 --box-mm 4 4 --shear-mm 0.6' "
-              f"runs the full size.")
+              f"so that the job finishes in minutes on 2 cores; 'odec demo --grains 800 --box-mm 4 4' runs the full "
+              f"size, and 'odec campaign run workflows/table7_2.toml' the dissertation's own set-up.")
     print()
     print(f"{'material':<20} {'odec 3D peak':>13} {'odec 3D resid.':>15} {'Das 2D':>7} {'Das 3D':>12} "
           f"{'experiment':>11}")

@@ -49,7 +49,8 @@ def test_shear_plots_take_any_label(tmp_path):
 
     from odec.shear import analysis
     from odec.shear.plots import plot_series
-    from odec.shear.run import SeriesResult, ShearTestResult
+    from odec.shear.run import ShearTestResult
+    from odec.shear.series import SeriesResult
 
     history = pd.DataFrame({"shear_displacement_mm": np.linspace(0, 0.5, 20), "shear_stress_kpa": np.linspace(0, 50, 20),
                             "normal_stress_kpa": 100.0, "dz_mm": 0.0})

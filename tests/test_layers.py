@@ -13,7 +13,8 @@ def test_imports_follow_the_declared_layers():
                           cwd=REPO, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     assert "odec layers KEPT" in proc.stdout
-    assert "campaign runner without slurm KEPT" in proc.stdout and "run folder below the shear glue KEPT" in proc.stdout
+    for contract in ("campaign runner without slurm", "run folder below the shear glue", "one test below the executor"):
+        assert f"{contract} KEPT" in proc.stdout
 
 
 def test_internal_imports_are_at_module_top_except_in_the_command_line_front_ends():

@@ -268,13 +268,13 @@ def test_assembly_with_size_shape_relationship_draws_per_size_class(tmp_path, li
 def test_shear_from_the_library_runs_a_mixed_2d_assembly(tmp_path, capsys):
     db = tmp_path / "library.sqlite"
     out = tmp_path / "run"
-    code = main(["shear", "--sample", "Daytona Beach", "--dimension", "2", "--db", str(db), "--grains", "40",
+    code = main(["shear", "--sample", "Daytona Beach", "--dimension", "2", "--db", str(db), "--grains", "40", "--assemblies", "1",
                  "--box-mm", "2.5", "2.5", "--shear-mm", "0.12", "--sigma-kpa", "100", "--cu", "1.2", "-o", str(out)])
     assert code == 0
     printed = capsys.readouterr().out
     assert "3 of 3 clumps" in printed and "no size-shape relationship assumed" in printed
     assert "does not use Daytona Beach's own gradation (D50 0.13 mm, Cu 1.88) but D50 0.375 mm, Cu 1.2" in printed
-    (run_dir,) = [p for p in out.iterdir() if p.is_dir()]
+    (run_dir,) = [p for p in (out / "runs").iterdir() if p.is_dir()]  # the test's folder, named by its key
     params = json.loads((run_dir / "parameters.json").read_text())
     assert len(params["shape"]["members"]) == 3 and len(params["shape"]["templates"]) == 3 * 5
     assert sorted(p.name for p in run_dir.glob("clump*.multisphere")) == [

@@ -14,7 +14,8 @@ from odec.campaigns.spec import campaign_from_dict, load_campaign
 from odec.errors import InputError
 from odec.shear import analysis
 from odec.shear.protocols import PROTOCOLS, get_protocol, series
-from odec.shear.run import ShearTestResult, finish_series, load_shape
+from odec.shear.run import ShearTestResult, load_shape
+from odec.shear.series import finish_series
 from odec.shear.setup import (GrainShape, ShearSettings, contact_stiffness, derive, layer_width_m,
                               linear_critical_timestep, make_input_set, smallest_contact_mass)
 
@@ -225,3 +226,16 @@ def test_every_protocol_makes_valid_settings():
             fields.setdefault("box_length_mm", 12.0 if dimension == 2 else 4.0)
             s = ShearSettings(dimension=dimension, protocol=protocol.name, **fields)
             assert derive(s, GrainShape.disc() if dimension == 2 else GrainShape.sphere()).timestep_s > 0
+
+
+def test_the_protocols_shear_distance_scales_with_the_box_in_the_cli_as_in_campaigns():
+    from odec import cli
+
+    protocol = get_protocol("dissertation")
+    assert protocol.shear_for_box(3, False, 4.0) == 2.1 and protocol.shear_for_box(3, False, 2.0) == 1.05
+    assert protocol.shear_for_box(2, True, 6.0) == 1.4 and get_protocol("default").shear_for_box(3, True, 2.0) is None
+    args = cli.build_parser().parse_args(["shear", "--particles", "daytona-beach-3d-1", "--protocol", "dissertation",
+                                          "--box-mm", "2", "2", "--grains", "100", "-o", "unused"])
+    shape, _ = load_shape("daytona-beach-3d-1")
+    settings = cli._protocol_shear(args, cli._settings(args), shape)
+    assert settings.shear_mm == 1.05  # half the dissertation's box, half its 2.1 mm

@@ -95,7 +95,7 @@ def test_monolayer_stays_in_its_plane(tmp_path, particles):
 @pytest.mark.liggghts
 def test_compare_puts_2d_beside_3d(tmp_path, capsys):
     from odec.cli import main
-    from odec.shear.run import run_shear_series
+    from odec.shear.series import run_shear_series
 
     discs, _ = load_shape("discs", dimension=2)
     settings = ShearSettings(seed=4, **SMALL_2D)

@@ -1,6 +1,7 @@
 """Real, tiny direct shear tests in LIGGGHTS: spheres and the Daytona Beach clump of table 7.8."""
 
 import json
+import sys
 
 import numpy as np
 import pandas as pd
@@ -9,7 +10,8 @@ import pytest
 from odec.errors import LiggghtsRunError
 from odec.liggghts.parsers import parse_dump_custom, parse_fix_print
 from odec.shear.gradation import Gradation
-from odec.shear.run import load_shape, read_shear_test, run_shear_series, run_shear_test
+from odec.shear.run import load_shape, read_shear_test, run_shear_test
+from odec.shear.series import run_shear_series
 from odec.shear.setup import ShearSettings
 
 pytestmark = pytest.mark.liggghts
@@ -147,3 +149,18 @@ def test_constant_force_loading_holds_the_vertical_force(tmp_path):
     target = 100e3 * TINY["box_length_mm"] * TINY["box_width_mm"] * 1e-6
     assert np.allclose(raw["ftarget_n"], target)
     assert raw["fz_platen_n"].mean() == pytest.approx(target, rel=0.03)
+
+
+def test_a_series_given_again_resumes_instead_of_running_again(sphere_series, capsys):
+    # odec shear and run_shear_series run through the campaigns' executor: tests already done in OUT/runs/<key>
+    # are read back, not run again
+    series, out = sphere_series
+    attempts = {t.run_dir: json.loads((t.run_dir / "run.json").read_text())["attempt"] for t in series.tests}
+    shape, _ = load_shape("spheres")
+    from odec.shear.series import run_specs, series_specs
+
+    again = run_specs(series_specs(ShearSettings(seed=5, **TINY), [100.0, 200.0], shape), out, stream=sys.stderr)
+    assert "2 of 2 tests already done" in capsys.readouterr().err
+    assert [t.summary.tau_peak_kpa for t in again] == [t.summary.tau_peak_kpa for t in series.tests]
+    assert {t.run_dir: json.loads((t.run_dir / "run.json").read_text())["attempt"] for t in again} == attempts
+    assert all(t.run_dir.parent == out / "runs" for t in again)

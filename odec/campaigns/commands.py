@@ -2,7 +2,7 @@
 
 import sys
 
-from .states import DONE
+from ..shear.states import DONE
 
 
 def _load(args):

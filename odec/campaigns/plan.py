@@ -46,11 +46,8 @@ def campaign_gradation(campaign):
 
 def _settings(campaign, dimension, sigma, seed, gradation, sample, *, rounded, gap_mm):
     grains, length_mm, width_mm, shear = sample
-    if shear is None:
-        protocol = get_protocol(campaign.protocol)
-        shear = protocol.shear_for(dimension, rounded)
-        if shear is not None:  # the protocol's distance is for its own box: other boxes shear the same fraction
-            shear *= length_mm / protocol.settings_for(dimension).get("box_length_mm", length_mm)
+    if shear is None:  # the protocol's distance is for its own box: other boxes shear the same fraction
+        shear = get_protocol(campaign.protocol).shear_for_box(dimension, rounded, length_mm)
     try:
         return ShearSettings(
             sigma_kpa=float(sigma), grains=grains, seed=int(seed), gradation=gradation,

@@ -12,7 +12,7 @@ from ..atomic import save_figure_atomic, write_bytes_atomic, write_text_atomic
 from ..shear import analysis
 from ..shear.reference import TABLE_7_1, TABLE_7_2, TABLE_7_3
 from ..shear.setup import ASTM_D3080_THICKNESS_RATIO, ASTM_D3080_WIDTH_RATIO, sample_size
-from .states import DONE
+from ..shear.states import DONE
 from ..figures import plain_text
 from ..stats import mean_spread
 from ..shear.pictures import has_sample_views, write_sample_views
@@ -116,6 +116,8 @@ def _angle(row, key):
     text = ("≥ " if key == "phi_peak" and not row["peak_reached"] and math.isfinite(mean) else "") + _fmt(mean)
     if math.isfinite(ci):
         text += f" ± {ci:.1f} (sd {sd:.1f})"
+    if row["tests"] < row["tests_planned"]:  # part of the grid: not the angle the campaign asks for
+        text = f"incomplete ({row['tests']} of {row['tests_planned']} tests): {text}"
     return text
 
 
@@ -270,9 +272,10 @@ def write_report(campaign, states):
     sections.append(("Friction angles", header, summary))
     compare = []
     for material in campaign.materials:
-        # the largest sample of each dimension (the only one without a sample-size axis)
-        rows = {int(r["dimension"]): r for _, r in table.sort_values("grains").iterrows()
-                if r["material"] == material.name}
+        # the largest sample of each dimension (the only one without a sample-size axis); a complete one before
+        # any incomplete one, so a size that has only started does not stand for the material
+        ordered = table.assign(complete=table["tests"] >= table["tests_planned"]).sort_values(["complete", "grains"])
+        rows = {int(r["dimension"]): r for _, r in ordered.iterrows() if r["material"] == material.name}
         reference = {m: (d2, d3, e) for m, d2, d3, e in TABLE_7_3}.get(material.dissertation, ("-", "-", "-"))
         compare.append((material.name, _angle(rows[2], "phi_peak") if 2 in rows else "not run",
                         _angle(rows[3], "phi_peak") if 3 in rows else "not run",

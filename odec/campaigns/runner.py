@@ -1,102 +1,39 @@
 """Running a campaign: each run in ``OUT/runs/<key>/``, locally in parallel or on SLURM, resumable.
 
-A run is done only when its outputs check out (`odec.shear.run.read_shear_test`: status, sentinel, nothing
-lost, a full shear history), never because a file exists. A run in progress holds an exclusive ``flock`` on its
-``.lock`` file, so two campaign processes (or SLURM jobs) never run it twice, and a run whose process died holds no
-lock and is simply not done. LIGGGHTS is started so that it dies with the process that started it.
+Local runs go through the executor every shear test uses (`odec.shear.executor`: done only when its outputs check
+out, locked while it runs, resumed where it stopped); a SLURM task runs its one run through the same
+`execute_run`. This module adds what a campaign has beyond its runs: its plan, results table and workspace.
 """
 
 import io
-import json
-import os
 import shutil
 import sys
-import threading
-import time
-import uuid
-from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from pathlib import Path
 
 from ..atomic import write_json_atomic, write_text_atomic
-from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
-from ..shear.folder import RunFolder
-from .locks import run_lock
-from .states import BUSY, DONE, FAILED, INTERRUPTED, PENDING, RUNNING, RunState  # noqa: F401 (importable here)
-from .workspace import write_workspace
-from ..shear.run import read_shear_test, run_shear_test
-from ..shear.setup import derive
-from ..liggghts.profile import LiggghtsProfile, ProgressBoard, interrupt_all_runs
+from ..errors import InputError, LiggghtsRunError
+from ..liggghts.profile import ProgressBoard
+from ..shear import executor as tests_executor
+from ..shear.executor import check_run  # noqa: F401 (importable here)
+from ..shear.locks import run_lock
+from ..shear.states import BUSY, DONE, FAILED, INTERRUPTED, PENDING, RUNNING, RunState  # noqa: F401 (importable here)
 from .plan import plan_campaign
 from .spec import load_campaign
+from .workspace import write_workspace
+
 
 def runs_dir(campaign):
     return Path(campaign.output) / "runs"
 
 
-def check_run(run, run_dir, *, lock_held=False):
-    """The `RunState` of one run from what its directory holds (reads, never writes).
-
-    ``lock_held``: the caller holds the run's lock, so nobody else can be running it."""
-
-    record_path = run_dir / "run.json"
-    if not record_path.exists():
-        return RunState(run, PENDING)
-    try:
-        record = json.loads(record_path.read_text())
-    except (OSError, ValueError) as error:
-        return RunState(run, FAILED, f"run.json unreadable: {error}")
-    if record.get("key") != run.key:
-        return RunState(run, FAILED, f"run.json belongs to run {record.get('key')!r}, not {run.key!r}")
-    status = record.get("status")
-    if status == "complete":
-        try:
-            result = read_shear_test(run_dir, run.shape)
-        except (LiggghtsRunError, ParseError, InputError, OSError, KeyError, ValueError) as error:
-            return RunState(run, FAILED, f"outputs do not check out: {error}")
-        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"))
-    if status in ("failed", "interrupted"):
-        return RunState(run, status, record.get("failure") or status)
-    if not lock_held:
-        with run_lock(run_dir) as mine:
-            if not mine:
-                return RunState(run, RUNNING, "running in another process")
-    if status == "running":
-        return RunState(run, INTERRUPTED, "its process died while it ran")
-    return RunState(run, PENDING)
-
-
 def survey(campaign, runs):
     """The state of every run."""
-    base = runs_dir(campaign)
-    return [check_run(run, base / run.key) for run in runs]
+    return tests_executor.survey(runs, runs_dir(campaign))
 
 
 def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
-    """Run one planned run unless it is done or running elsewhere; returns its `RunState`.
-
-    A previous attempt's files are removed first; the run's LIGGGHTS outputs and results are written in place
-    (``run.json`` and ``history.csv`` atomically).
-    """
-
-    run_dir = Path(run_dir)
-    with run_lock(run_dir) as mine:
-        if not mine:
-            return RunState(run, BUSY, "running in another process")
-        state = check_run(run, run_dir, lock_held=True)
-        if state.status == DONE:
-            return state
-        for child in run_dir.iterdir():
-            if child.name != ".lock":
-                shutil.rmtree(child) if child.is_dir() else child.unlink()
-        try:
-            result = run_shear_test(run.settings, run.shape, run_dir, profile=profile, timeout=timeout,
-                                    progress=progress, source_clump_text=run.source_clump_text)
-        except LiggghtsRunError as error:
-            status = INTERRUPTED if error.reason.startswith(("interrupted", "timed out")) else FAILED
-            return RunState(run, status, error.reason)
-        folder = RunFolder(run_dir)
-        folder.update(campaign_label=run.label, attempt=uuid.uuid4().hex, finished_at=time.time())
-        return RunState(run, DONE, result=result, liggghts_seconds=folder.record.get("seconds"))
+    """Run one planned run unless it is done or running elsewhere (`odec.shear.executor.execute_run`)."""
+    return tests_executor.execute_run(run, run_dir, profile=profile, timeout=timeout, progress=progress)
 
 
 RESULT_COLUMNS = ("label", "material", "dimension", "sigma_kpa", "assembly", "seed", "key", "shape")
@@ -126,14 +63,6 @@ def write_results(campaign, states):
     return table
 
 
-def estimated_cost(run):
-    """Sub-sphere steps of a run's shearing stage: longest runs start first, so the last one does not run alone."""
-
-    derived = derive(run.settings, run.shape)
-    spheres = len(run.shape.radii) / len(run.shape.members)
-    return run.settings.grains * spheres * derived.shear_steps
-
-
 def _write_plan(campaign, runs):
     out = Path(campaign.output)
     out.mkdir(parents=True, exist_ok=True)
@@ -152,7 +81,8 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
     stream = stream or sys.stderr
     _write_plan(campaign, runs)
     states = survey(campaign, runs)
-    todo = sorted((s.run for s in states if s.status not in (DONE, RUNNING)), key=estimated_cost, reverse=True)
+    todo = sorted((s.run for s in states if s.status not in (DONE, RUNNING)), key=tests_executor.estimated_cost,
+                  reverse=True)
     busy = [s.run.label for s in states if s.status == RUNNING]
     done = sum(s.status == DONE for s in states)
     print(f"campaign {campaign.name}: {len(runs)} runs, {done} done, {len(todo)} to run"
@@ -167,64 +97,19 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
                     raise InputError("the slurm executor needs its submitter (odec.campaigns.slurm.run_on_slurm)")
                 remote(campaign, todo, stream=stream)
             else:
-                finished = _run_local(campaign, todo, workers=workers, profile=profile, progress=progress,
-                                      stream=stream)
+                board = ProgressBoard(len(todo), stream=stream) if progress else None
+                finished = tests_executor.execute_all(todo, runs_dir(campaign), workers=workers or campaign.workers,
+                                                profile=profile, timeout=campaign.timeout_s, board=board,
+                                                stream=stream, name=f"campaign {campaign.name}")
                 checked.update((s.run.key, s) for s in finished if s.status == DONE)
     finally:
         # runs this process checked (done before, or just run and read) are not parsed again; the others may
         # have been finished meanwhile by another process or a SLURM task
         base = runs_dir(campaign)
-        states = [checked.get(run.key) or check_run(run, base / run.key) for run in runs]
+        states = [checked.get(run.key) or tests_executor.check_run(run, base / run.key) for run in runs]
         write_results(campaign, states)
         write_workspace(campaign, runs)
     return states
-
-
-def _run_local(campaign, todo, *, workers, profile, progress, stream):
-    profile = profile or LiggghtsProfile()
-    workers = workers or campaign.workers or os.cpu_count() or 1
-    board = ProgressBoard(len(todo), stream=stream) if progress else None
-    base = runs_dir(campaign)
-
-    stop = threading.Event()
-
-    def one(run):
-        callback = board.callback(run.label) if board else None
-        state = RunState(run, FAILED, "did not start")
-        try:
-            while not stop.is_set():
-                state = execute_run(run, base / run.key, profile=profile, timeout=campaign.timeout_s,
-                                    progress=callback)
-                if state.status != BUSY:
-                    break
-                stop.wait(1.0)  # another process runs it: wait for it to finish (or die), then check again
-        except OdecError as error:
-            state = RunState(run, FAILED, str(error))
-        finally:
-            if board:
-                board.finished(run.label, failed=state.status != DONE)
-        return state
-
-    results = []
-    with ThreadPoolExecutor(max_workers=min(workers, len(todo))) as pool:
-        futures = {pool.submit(one, run) for run in todo}
-        try:
-            while futures:
-                finished, futures = wait(futures, timeout=1.0, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    state = future.result()
-                    results.append(state)
-                    if state.status not in (DONE, BUSY):
-                        print(f"  {state.run.label}: {state.status}: {state.reason}", file=stream, flush=True)
-        except KeyboardInterrupt:
-            stop.set()
-            for future in futures:
-                future.cancel()
-            stopped = interrupt_all_runs()
-            print(f"\ncampaign {campaign.name}: interrupted; {stopped} running run(s) stopped and marked "
-                  f"interrupted, finished runs kept", file=stream, flush=True)
-            raise
-    return results
 
 
 def execute_by_key(campaign_file, output, key):

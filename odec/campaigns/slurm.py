@@ -13,7 +13,7 @@ from pathlib import Path
 from ..atomic import write_json_atomic
 from ..errors import InputError
 from ..shear.folder import RunFolder
-from .locks import run_lock
+from ..shear.locks import run_lock
 from .runner import execute_by_key
 
 POLL_S = 2.0

@@ -63,11 +63,21 @@ class Protocol:
         return dict(self.settings.get(dimension, {}))
 
     def shear_for(self, dimension, rounded):
-        """Shear displacement (mm) for rounded (spheres, discs) or angular grains, or None for the default."""
+        """Shear displacement (mm) for rounded (spheres, discs) or angular grains in the protocol's own box, or
+        None for the settings' default."""
         pair = self.shear_mm.get(dimension)
         if pair is None:
             return None
         return pair[0] if rounded else pair[1]
+
+    def shear_for_box(self, dimension, rounded, length_mm):
+        """The protocol's shear displacement (mm) for a box ``length_mm`` long: its own box's distance, scaled so
+        that any box is sheared the same fraction of its length (None: the settings' default)."""
+        shear = self.shear_for(dimension, rounded)
+        if shear is None:
+            return None
+        shear *= length_mm / self.settings_for(dimension).get("box_length_mm", length_mm)
+        return shear
 
 
 # the dissertation keeps the vertical force constant (L1041, L1097): stresses are forces over the nominal area
@@ -88,9 +98,10 @@ PROTOCOLS = {
     "default": Protocol(
         name="default",
         description="odec's default: Hertz contacts (E = 1e8 Pa), pluviated at friction 0.25, constant normal "
-                    "stress on the shear plane, one assembly",
+                    "stress on the shear plane, sheared 0.4 of the box length, three assemblies",
         settings={3: {}, 2: {}},
         normal_stress_kpa={3: (150.0, 200.0, 250.0), 2: (50.0, 100.0, 150.0, 200.0)},
+        assemblies=3,
     ),
     "dissertation": Protocol(
         name="dissertation",

@@ -25,6 +25,7 @@ CONTACT_MODELS = ("hertz", "hooke/stiffness")
 # sigma L W (the dissertation's constant vertical force) and stresses are forces over the nominal area L W
 NORMAL_LOADS = ("stress", "force")
 MIN_HEIGHT_GRAINS = 2  # a sample lower than two median grains has no shear plane through grains
+DEFAULT_SHEAR_FRACTION = 0.4  # shear displacement / box length when none is given
 _PROTOCOL_NAME = re.compile(r"[a-z][a-z0-9_-]{0,31}")
 
 
@@ -167,7 +168,7 @@ class ShearSettings:
                                       table="numerics", help="inertial number that sets the shear velocity")
     shear_displacement_mm: float | None = _setting(
         None, kind=float, unit="mm", above=0.0, high=1e4, optional=True, key="shear_mm",
-        derived="0.15 x the box length", help="shear displacement")
+        derived="0.4 x the box length", help="shear displacement")
     gap_fraction: float = _setting(0.5, kind=float, low=0.0, high=0.9,
                                    help="gap between the box halves / D50 (capped below the smallest sub-sphere)")
     gap_mm: float | None = _setting(
@@ -230,7 +231,10 @@ class ShearSettings:
 
     @property
     def shear_mm(self):
-        return self.shear_displacement_mm if self.shear_displacement_mm is not None else 0.15 * self.box_length_mm
+        # by default 0.4 of the box length: far enough for the peak to pass and the stress to settle (the
+        # dissertation shears 0.4 L spheres and 0.525 L Daytona clumps; at 0.15 L, 9 of 10 Daytona curves still rose)
+        return (self.shear_displacement_mm if self.shear_displacement_mm is not None
+                else DEFAULT_SHEAR_FRACTION * self.box_length_mm)
 
     def as_dict(self):
         data = asdict(self)

@@ -1,5 +1,5 @@
-"""The states a campaign's run can be in, and the record of one run's state (no heavy imports: the command line
-reads these before it loads the science)."""
+"""The states a shear test (a campaign's run) can be in, and the record of one test's state (no heavy imports:
+the command line reads these before it loads the science)."""
 
 from dataclasses import dataclass
 

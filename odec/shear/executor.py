@@ -1,0 +1,180 @@
+"""The one way odec runs shear tests: each in ``BASE/<key>/``, in parallel, resumable, never twice at once.
+
+``odec shear``, ``odec demo``, `odec.shear.run.run_shear_series` and ``odec campaign run`` all run their tests
+here. A test is a `RunSpec` (or anything with its fields, such as a campaign's planned run): its key, a label for
+progress lines, its settings and grain shape. A test is done only when its outputs check out
+(`RunFolder.read`: status, sentinel, nothing lost, a full shear history), never because a file exists. A test in
+progress holds an exclusive lock on its folder (`odec.shear.locks.run_lock`), so two processes never run it
+twice, and a test whose process died holds no lock and is simply not done. A folder whose record belongs to
+another key is never taken for this test.
+"""
+
+import os
+import shutil
+import threading
+import time
+import uuid
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
+from ..liggghts.profile import LiggghtsProfile, interrupt_all_runs
+from .folder import RunFolder
+from .locks import run_lock
+from .run import run_shear_test
+from .setup import derive
+from .states import BUSY, DONE, FAILED, INTERRUPTED, PENDING, RUNNING, RunState
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One test to run: its key (`odec.shear.setup.run_key`), a label for progress and messages, settings, grain
+    shape and, for a clump read from a file, that file's text (kept beside the run)."""
+
+    key: str
+    label: str
+    settings: object
+    shape: object
+    source_clump_text: str | None = None
+
+
+def check_run(run, run_dir, *, lock_held=False):
+    """The `RunState` of one test from what its folder holds (reads, never writes).
+
+    ``lock_held``: the caller holds the test's lock, so nobody else can be running it."""
+    folder = RunFolder(run_dir)
+    if not (folder.path / "run.json").exists():
+        return RunState(run, PENDING)
+    try:
+        record = folder.record
+    except (OSError, ValueError) as error:
+        return RunState(run, FAILED, f"run.json unreadable: {error}")
+    if record.get("key") != run.key:
+        return RunState(run, FAILED, f"run.json belongs to run {record.get('key')!r}, not {run.key!r}")
+    status = record.get("status")
+    if status == "complete":
+        try:
+            result = folder.read(run.shape)
+        except (LiggghtsRunError, ParseError, InputError, OSError, KeyError, ValueError) as error:
+            return RunState(run, FAILED, f"outputs do not check out: {error}")
+        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"))
+    if status in ("failed", "interrupted"):
+        return RunState(run, status, record.get("failure") or status)
+    if not lock_held:
+        with run_lock(folder.path) as mine:
+            if not mine:
+                return RunState(run, RUNNING, "running in another process")
+    if status == "running":
+        return RunState(run, INTERRUPTED, "its process died while it ran")
+    return RunState(run, PENDING)
+
+
+def survey(runs, base):
+    """The state of every test, each in ``base/<key>``."""
+    return [check_run(run, Path(base) / run.key) for run in runs]
+
+
+def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
+    """Run one test unless it is done or running elsewhere; returns its `RunState`.
+
+    A previous attempt's files are removed first; the test's LIGGGHTS outputs and results are written in place
+    (``run.json`` and ``history.csv`` atomically).
+    """
+    run_dir = Path(run_dir)
+    with run_lock(run_dir) as mine:
+        if not mine:
+            return RunState(run, BUSY, "running in another process")
+        state = check_run(run, run_dir, lock_held=True)
+        if state.status == DONE:
+            return state
+        for child in run_dir.iterdir():
+            if child.name != ".lock":
+                shutil.rmtree(child) if child.is_dir() else child.unlink()
+        try:
+            result = run_shear_test(run.settings, run.shape, run_dir, profile=profile, timeout=timeout,
+                                    progress=progress, source_clump_text=run.source_clump_text)
+        except LiggghtsRunError as error:
+            status = INTERRUPTED if error.reason.startswith(("interrupted", "timed out")) else FAILED
+            return RunState(run, status, error.reason)
+        folder = RunFolder(run_dir)
+        folder.update(campaign_label=run.label, attempt=uuid.uuid4().hex, finished_at=time.time())
+        return RunState(run, DONE, result=result, liggghts_seconds=folder.record.get("seconds"))
+
+
+def estimated_cost(run):
+    """Sub-sphere steps of a test's shearing stage: the longest tests start first, so the last does not run
+    alone."""
+    derived = derive(run.settings, run.shape)
+    spheres = len(run.shape.radii) / len(run.shape.members)
+    return run.settings.grains * spheres * derived.shear_steps
+
+
+def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=None, stream=None, name="odec"):
+    """Run every test of ``runs`` that is not done (or running in another process), the longest first,
+    ``workers`` LIGGGHTS processes at once (default: one per core), each in ``base/<key>``.
+
+    Returns the `RunState` of every test, in the order given: those done before are read back, not run again.
+    ``board`` is a `ProgressBoard` (or None) for progress lines. A test that fails does not stop the others; its
+    state says why. Ctrl-C (or SIGTERM turned into KeyboardInterrupt) stops the running tests, which are recorded
+    as interrupted, and is raised again.
+    """
+    base = Path(base)
+    profile = profile or LiggghtsProfile()
+    states = {run.key: state for run, state in zip(runs, survey(runs, base))}
+    todo = sorted((run for run in runs if states[run.key].status not in (DONE, RUNNING)), key=estimated_cost,
+                  reverse=True)
+    done = sum(state.status == DONE for state in states.values())
+    if done and stream is not None:  # a command given again resumes: say so
+        print(f"{name}: {done} of {len(runs)} tests already done in {base}, {len(todo)} to run", file=stream,
+              flush=True)
+    if board is not None:
+        board.total_runs = len(todo)  # the board counts the tests this call runs
+    if todo:
+        for state in _run_local(todo, base, workers=workers, profile=profile, timeout=timeout, board=board,
+                                stream=stream, name=name):
+            states[state.run.key] = state
+    return [states[run.key] for run in runs]
+
+
+def _run_local(todo, base, *, workers, profile, timeout, board, stream, name):
+    workers = workers or os.cpu_count() or 1
+    stop = threading.Event()
+
+    def one(run):
+        callback = board.callback(run.label) if board else None
+        state = RunState(run, FAILED, "did not start")
+        try:
+            while not stop.is_set():
+                state = execute_run(run, base / run.key, profile=profile, timeout=timeout, progress=callback)
+                if state.status != BUSY:
+                    break
+                stop.wait(1.0)  # another process runs it: wait for it to finish (or die), then check again
+        except OdecError as error:
+            state = RunState(run, FAILED, str(error))
+        finally:
+            if board:
+                board.finished(run.label, failed=state.status != DONE)
+        return state
+
+    results = []
+    with ThreadPoolExecutor(max_workers=min(workers, len(todo))) as pool:
+        futures = {pool.submit(one, run) for run in todo}
+        try:
+            while futures:
+                finished, futures = wait(futures, timeout=1.0, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    state = future.result()
+                    results.append(state)
+                    if state.status not in (DONE, BUSY) and stream is not None:
+                        print(f"  {state.run.label}: {state.status}: {state.reason}", file=stream, flush=True)
+        except KeyboardInterrupt:
+            stop.set()
+            for future in futures:
+                future.cancel()
+            stopped = interrupt_all_runs()
+            if stream is not None:
+                print(f"\n{name}: interrupted; {stopped} running run(s) stopped and marked interrupted, finished "
+                      f"runs kept", file=stream, flush=True)
+            raise
+    return results
