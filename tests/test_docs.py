@@ -28,7 +28,8 @@ NUMPYDOC_MODULES = ("odec.descriptors.fourier", "odec.descriptors.shape2d", "ode
                     "odec.clumps.skeleton", "odec.clumps.builtin", "odec.geometry.outline",
                     "odec.geometry.distance",
                     "odec.geometry.harmonics", "odec.geometry.spherical",
-                    "odec.descriptors.describe", "odec.descriptors.describe3d", "odec.shear.analysis")
+                    "odec.descriptors.describe", "odec.descriptors.describe3d", "odec.shear.analysis",
+                    "odec.shear.settings")
 
 
 def _public_functions(module):

@@ -83,7 +83,35 @@ def _setting(default=None, *, kind, unit="", help, factory=None, **schema):
 
 
 def check_setting(setting, value):
-    """``value`` if it is allowed for ``setting``; otherwise InputError naming the setting and what it takes."""
+    """A setting's value, if its schema allows it.
+
+    Parameters
+    ----------
+    setting : Setting
+        The schema (``SETTINGS[name]``).
+    value : object
+        The value, in the setting's unit.
+
+    Returns
+    -------
+    object
+        ``value`` itself.
+
+    Raises
+    ------
+    InputError
+        Naming the setting and what it takes: a wrong kind, NaN or infinite, out of range, not among its choices,
+        or None for a setting that is not optional.
+
+    Examples
+    --------
+    >>> check_setting(SETTINGS["friction"], 0.3)
+    0.3
+    >>> check_setting(SETTINGS["friction"], 12.0)
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: friction must lie in [0, 10], got 12.0
+    """
     name = setting.name
     if value is None:
         if setting.optional:
@@ -249,11 +277,44 @@ SETTINGS = {f.name: Setting(name=f.name, **f.metadata["setting"]) for f in field
 
 
 def settings_in_table(table):
-    """The settings a campaign file's ``[table]`` holds, by their key there."""
+    """The settings a campaign file's ``[table]`` holds, by their key there.
+
+    Parameters
+    ----------
+    table : str
+        ``"contact"``, ``"numerics"`` or ``"loading"``.
+
+    Returns
+    -------
+    dict of str to Setting
+
+    Examples
+    --------
+    >>> sorted(settings_in_table("numerics"))
+    ['history_rows', 'inertial_number', 'timestep_fraction']
+    >>> settings_in_table("contact")["model"].name
+    'contact_model'
+    """
     return {s.campaign_key: s for s in SETTINGS.values() if s.table == table}
 
 
 def default_of(name):
-    """The default value of the ShearSettings field ``name``."""
+    """The default value of a `ShearSettings` field.
+
+    Parameters
+    ----------
+    name : str
+        The field.
+
+    Returns
+    -------
+    object
+        Its default (None for a setting derived from others when left out).
+
+    Examples
+    --------
+    >>> default_of("friction"), default_of("gap_mm")
+    (0.5, None)
+    """
     found = {f.name: f for f in fields(ShearSettings)}[name]
     return found.default
