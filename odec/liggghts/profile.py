@@ -259,18 +259,20 @@ def _terminate(proc):
             pass
 
 
-def judge_run(run_dir, *, returncode, killed_by=None):
+def judge_run(run_dir, *, returncode, killed_by=None, screen=None):
     """Decide from what a run left whether it succeeded; return the sentinel's ``key=value`` fields.
 
-    Raises LiggghtsRunError quoting the first ``ERROR:`` line, or saying "interrupted", "timed out",
-    "exit status N", "no sentinel" or "N particles lost".
+    ``screen`` is the run's ``screen.txt`` already parsed (`odec.liggghts.markers.ScreenRecord`), when the caller
+    has it; otherwise it is read here. Raises LiggghtsRunError quoting the first ``ERROR:`` line, or saying
+    "interrupted", "timed out", "exit status N", "no sentinel" or "N particles lost".
     """
     run_dir = Path(run_dir)
-    screen = (run_dir / "screen.txt").read_text(errors="replace") if (run_dir / "screen.txt").exists() else ""
+    if screen is None:
+        path = run_dir / "screen.txt"
+        screen = parse_screen(path.read_text(errors="replace") if path.exists() else "")
     log_path = run_dir / "log.liggghts"
     log = log_path.read_text(errors="replace") if log_path.exists() else ""
-    record = parse_screen(screen)
-    errors = record.errors or parse_screen(log).errors
+    errors = screen.errors or parse_screen(log).errors
     if errors:
         raise LiggghtsRunError(errors[0], run_dir)
     if killed_by:
@@ -281,12 +283,12 @@ def judge_run(run_dir, *, returncode, killed_by=None):
         if returncode < 0:
             raise LiggghtsRunError(f"interrupted (killed by signal {-returncode})", run_dir)
         raise LiggghtsRunError(f"exit status {returncode}", run_dir)
-    if record.sentinel is None:
+    if screen.sentinel is None:
         raise LiggghtsRunError("interrupted: the script's final sentinel line was never printed", run_dir)
-    lost = int(float(record.sentinel.get("lost", 0)))
+    lost = int(float(screen.sentinel.get("lost", 0)))
     if lost != 0:
         raise LiggghtsRunError(f"{lost} particles lost", run_dir)
-    return record.sentinel
+    return screen.sentinel
 
 
 class ProgressBoard:

@@ -214,10 +214,10 @@ class RunFolder:
         status = self.status
         if status != "complete":
             raise LiggghtsRunError(f"run status is {status!r}, not 'complete'", run_dir)
-        judge_run(run_dir, returncode=0)  # sentinel present, no ERROR, nothing lost
+        screen = self.screen()
+        judge_run(run_dir, returncode=0, screen=screen)  # sentinel present, no ERROR, nothing lost
         shape = shape if shape is not None else self.shape()
         params = self.parameters
-        screen = self.screen()
         wanted = params["settings"]["grains"]
         inserted = screen.inserted[0] if screen.inserted else 0
         if inserted != wanted:
