@@ -150,7 +150,7 @@ def cmd_shear(args):
 
     from .shear.protocols import get_protocol
     from .shear.run import load_shape
-    from .shear.series import finish_series, run_specs, series_specs
+    from .shear.series import finish_series, run_groups, series_specs
     from .shear.setup import sample_size
     from .stats import mean_spread
 
@@ -178,14 +178,13 @@ def cmd_shear(args):
         if args.sample and k:
             each, shape = _library_shape(args, each)
         specs.append((k, shape, series_specs(each, args.sigma_kpa, shape, source_clump_text=source)))
-    flat = [spec for _, _, group in specs for spec in group]
-    results = dict(zip((spec.key for spec in flat),
-                       run_specs(flat, args.output, workers=args.workers, timeout=args.timeout,
-                                 progress=_progress(len(flat)), stream=sys.stderr)))
+    results = run_groups([group for _, _, group in specs], args.output, workers=args.workers,
+                         timeout=args.timeout, progress=_progress(sum(len(g) for _, _, g in specs)),
+                         stream=sys.stderr)
     angles = []
-    for k, shape, group in specs:
+    for (k, shape, _), tests in zip(specs, results):
         out = Path(args.output) if assemblies == 1 else Path(args.output) / f"a{k + 1}"
-        series = finish_series([results[spec.key] for spec in group], out)
+        series = finish_series(tests, out)
         _print_series(shape.name if assemblies == 1 else f"{shape.name} assembly {k + 1} (seed {settings.seed + k})",
                       series)
         angles.append(series.envelope.phi_peak_deg)
@@ -220,7 +219,7 @@ def cmd_demo(args):
     """The README's main job: spheres against the Daytona Beach clump of table 7.8, beside table 7.3."""
     from .atomic import write_json_atomic
     from .shear.run import load_shape
-    from .shear.series import finish_series, run_specs, series_specs
+    from .shear.series import finish_series, run_groups, series_specs
 
     settings = _settings(args)
     out = Path(args.output)
@@ -230,16 +229,15 @@ def cmd_demo(args):
         shape, _ = load_shape(particles)
         groups[label] = (shape, series_specs(settings, args.sigma_kpa, shape))
         print(f"odec demo: {label}: {shape.name}, {len(shape.radii)} sphere(s) per grain", flush=True)
-    flat = [spec for _, group in groups.values() for spec in group]
+    count = sum(len(group) for _, group in groups.values())
     print(f"odec demo: {settings.grains} grains per test in a {settings.box_length_mm} x {settings.box_width_mm} mm "
-          f"box, sigma {args.sigma_kpa} kPa, {len(flat)} LIGGGHTS runs "
+          f"box, sigma {args.sigma_kpa} kPa, {count} LIGGGHTS runs "
           f"(clumps first, {args.workers or os.cpu_count()} at once)", flush=True)
-    results = dict(zip((spec.key for spec in flat),
-                       run_specs(flat, out, workers=args.workers, timeout=args.timeout,
-                                 progress=_progress(len(flat)), stream=sys.stderr)))
+    results = run_groups([group for _, group in groups.values()], out, workers=args.workers, timeout=args.timeout,
+                         progress=_progress(count), stream=sys.stderr)
     envelopes = {}
-    for label, (shape, group) in groups.items():
-        series = finish_series([results[spec.key] for spec in group], out / shape.name)
+    for (label, (shape, _)), tests in zip(groups.items(), results):
+        series = finish_series(tests, out / shape.name)
         _print_series(label, series)
         envelopes[label] = series.envelope
     if settings.grains < 800:
@@ -515,6 +513,7 @@ def series_summary(folder):
     import pandas as pd
 
     from .errors import InputError
+    from .shear.folder import RunFolder
 
     folder = Path(folder)
     envelope_path, results_path = folder / "envelope.json", folder / "results.csv"
@@ -524,7 +523,7 @@ def series_summary(folder):
     run_dir = Path(pd.read_csv(results_path)["run_dir"].iloc[0])
     if not run_dir.is_absolute():
         run_dir = folder / run_dir
-    params = json.loads((run_dir / "parameters.json").read_text())
+    params = RunFolder(run_dir).parameters
     shape = params["shape"]["name"]
     return _material_of(shape), int(params["settings"].get("dimension", 3)), shape, envelope
 

@@ -93,7 +93,7 @@ def clump_for_dem(mask, *, coverage=0.95, ratios=DEM_RADIUS_RATIOS, **options):
             if ratio == 0.0:
                 raise
             rows.append({"min_radius_ratio": ratio, "spheres": 0, "smallest_radius": float("nan"), "coverage": 0.0,
-                         "reached_target": False, "relative_cost": float("inf"), "note": str(error)})
+                         "reached_target": False, "cost": float("inf"), "note": str(error)})
             clumps.append(None)
             continue
         smallest = float(clump.radii_vox.min())
@@ -101,9 +101,9 @@ def clump_for_dem(mask, *, coverage=0.95, ratios=DEM_RADIUS_RATIOS, **options):
                      "coverage": clump.coverage, "reached_target": clump.reached_target,
                      "cost": clump.n_spheres / smallest, "note": ""})
         clumps.append(clump)
-    base = rows[0]["cost"]
+    base = rows[0]["cost"]  # the plain clump's (ratio 0 is always tried first)
     for row in rows:
-        row["relative_cost"] = row.pop("cost", float("inf") * base) / base
+        row["relative_cost"] = row.pop("cost") / base
     candidates = [k for k, row in enumerate(rows) if row["reached_target"]] or [0]
     best = min(candidates, key=lambda k: (rows[k]["relative_cost"], rows[k]["spheres"]))
     return DemClumpChoice(clumps[best], rows, best)

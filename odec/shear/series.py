@@ -57,6 +57,14 @@ def run_specs(specs, out_dir, *, workers=None, profile=None, timeout=None, progr
     return [s.result for s in states]
 
 
+def run_groups(groups, out_dir, **options):
+    """Run several groups of tests (each a list of `RunSpec`, say one series per material or assembly) in one pool,
+    through `run_specs`; return each group's `ShearTestResult` list, in the order given."""
+    flat = [spec for group in groups for spec in group]
+    results = dict(zip((spec.key for spec in flat), run_specs(flat, out_dir, **options)))
+    return [[results[spec.key] for spec in group] for group in groups]
+
+
 def run_shear_series(settings, sigmas_kpa, shape, out_dir, *, workers=None, profile=None, timeout=None,
                      progress=None, source_clump_text=None):
     """Run one test per normal stress (in parallel, resumable), then write results.csv, envelope.json and the
