@@ -175,8 +175,27 @@ class GrainMixture:
 
 
 def shape_record(shape):
-    """A grain shape (or mixture) as plain JSON-ready data, exact to the last bit of every float; the inverse of
-    :func:`shape_from_record`. A run folder keeps it, so the folder alone says which grains it holds."""
+    """A grain shape (or mixture) as plain JSON-ready data, exact to the last bit of every float.
+
+    The inverse of :func:`shape_from_record`. A run folder keeps it, so the folder alone says which grains it holds.
+
+    Parameters
+    ----------
+    shape : GrainShape or GrainMixture
+        Normalised to unit equivalent diameter.
+
+    Returns
+    -------
+    dict
+        ``members``: one dict per shape (name, centres, radii, inertia, is_sphere, dimension, volume_unit,
+        area_unit); ``mixture`` (name, description, class_shares) for a mixture.
+
+    Examples
+    --------
+    >>> record = shape_record(GrainShape.sphere())
+    >>> record["members"][0]["radii"], record["members"][0]["dimension"]
+    ([0.5], 3)
+    """
     def one(member):
         return {"name": member.name, "centres": np.asarray(member.centres, dtype=float).tolist(),
                 "radii": np.asarray(member.radii, dtype=float).tolist(),
@@ -192,7 +211,32 @@ def shape_record(shape):
 
 
 def shape_from_record(record):
-    """The GrainShape (or GrainMixture) that :func:`shape_record` wrote."""
+    """The GrainShape (or GrainMixture) that :func:`shape_record` wrote.
+
+    Parameters
+    ----------
+    record : dict
+
+    Returns
+    -------
+    GrainShape or GrainMixture
+
+    Raises
+    ------
+    InputError
+        When ``record`` is not such a record.
+
+    Examples
+    --------
+    >>> import json
+    >>> shape = shape_from_record(json.loads(json.dumps(shape_record(GrainShape.disc()))))
+    >>> shape.name, shape.dimension, shape.radii.tolist()
+    ('disc', 2, [0.5])
+    >>> shape_from_record({"shape": "sphere"})
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: not a grain-shape record: 'members'
+    """
     try:
         members = tuple(GrainShape(m["name"], np.asarray(m["centres"], dtype=float), np.asarray(m["radii"], dtype=float),
                                    np.asarray(m["inertia"], dtype=float), bool(m["is_sphere"]), int(m["dimension"]),

@@ -12,7 +12,36 @@ MAX_GRID_STEP_MM = 5.0
 
 
 def grid_step(value, name, kind):
-    """``value`` as a pixel/voxel size (``kind``) in mm, refusing NaN, <= 0 and sizes no sand image has."""
+    """``value`` as a pixel or voxel size in mm, refusing NaN, <= 0 and sizes no sand image has.
+
+    Parameters
+    ----------
+    value : float or str
+        The size (mm).
+    name : str
+        The image or scan it belongs to, for the message.
+    kind : str
+        ``"pixel"`` or ``"voxel"``.
+
+    Returns
+    -------
+    float
+        The size (mm).
+
+    Raises
+    ------
+    InputError
+        Naming ``name``: not a positive finite number, or above `MAX_GRID_STEP_MM` (micrometres given as mm).
+
+    Examples
+    --------
+    >>> grid_step("0.0125", "grains.png", "pixel")
+    0.0125
+    >>> grid_step(12.5, "grains.png", "pixel")
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: pixel size of grains.png is 12.5 mm: larger than a sand grain; give it in mm (1 um = 0.001 mm)
+    """
     h = positive_number(f"{kind} size (mm) of {name}", value)
     if h > MAX_GRID_STEP_MM:
         raise InputError(f"{kind} size of {name} is {h:g} mm: larger than a sand grain; give it in mm "
@@ -21,7 +50,37 @@ def grid_step(value, name, kind):
 
 
 def numeric_array(array, name, ndim, *, kinds="numeric or boolean"):
-    """``array`` as a ``ndim``-D numpy array of finite numbers (or booleans), or InputError naming ``name``."""
+    """``array`` as a ``ndim``-D numpy array of finite numbers (or booleans), or InputError naming ``name``.
+
+    Parameters
+    ----------
+    array : array_like
+    name : str
+        What the array is, for the message.
+    ndim : int
+        The number of dimensions it must have.
+    kinds : str, optional
+        What it may hold, for the message on a wrong dtype.
+
+    Returns
+    -------
+    ndarray
+        ``array`` itself when it already is one (no copy).
+
+    Raises
+    ------
+    InputError
+        Naming ``name``: wrong number of dimensions, empty, not numeric, or NaN/infinite values.
+
+    Examples
+    --------
+    >>> numeric_array([[0, 1], [1, 1]], "mask", 2).shape
+    (2, 2)
+    >>> numeric_array([[0, float("nan")]], "mask", 2)
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: mask holds NaN or infinite values
+    """
     array = np.asarray(array)
     if array.ndim != ndim:
         raise InputError(f"{name} must be a {ndim}D array, got {array.ndim} dimension(s) of shape {array.shape}")
@@ -36,8 +95,36 @@ def numeric_array(array, name, ndim, *, kinds="numeric or boolean"):
 
 
 def binary_mask(array, name, ndim, *, hint):
-    """``array`` as a boolean ``ndim``-D mask: booleans, or numbers that are all 0 or 1. ``hint`` says what to do
-    with a grey image instead."""
+    """``array`` as a boolean ``ndim``-D mask: booleans, or numbers that are all 0 or 1.
+
+    Parameters
+    ----------
+    array : array_like
+    name : str
+        What the array is, for the message.
+    ndim : int
+        The number of dimensions it must have.
+    hint : str
+        What to do with a grey image instead (ends the message).
+
+    Returns
+    -------
+    ndarray of bool
+
+    Raises
+    ------
+    InputError
+        Naming ``name``: as `numeric_array`, or values other than 0 and 1.
+
+    Examples
+    --------
+    >>> binary_mask([[0, 1], [1, 1]], "mask", 2, hint="segment it first").dtype
+    dtype('bool')
+    >>> binary_mask([[0, 7]], "mask", 2, hint="segment it first")
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: mask must be boolean or 0/1; it holds [0, 7]... (segment it first)
+    """
     array = numeric_array(array, name, ndim, kinds="boolean or 0/1")
     if array.dtype != bool:
         values = np.unique(array)
@@ -48,8 +135,30 @@ def binary_mask(array, name, ndim, *, hint):
 
 
 def crop_padded(mask, pad=2):
-    """The mask cropped to its grain's bounding box plus ``pad`` background all round, and the index of the
-    cropped array's first element in the original."""
+    """The mask cropped to its grain's bounding box plus ``pad`` background all round.
+
+    Parameters
+    ----------
+    mask : ndarray of bool
+        2D or 3D, with at least one True element.
+    pad : int, optional
+        Background pixels (voxels) added on every side.
+
+    Returns
+    -------
+    cropped : ndarray of bool
+    offset : tuple of int
+        Index in ``mask`` of the cropped array's first element (negative where the padding reaches beyond it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> mask = np.zeros((6, 6), bool)
+    >>> mask[2:4, 2:5] = True
+    >>> cropped, offset = crop_padded(mask, pad=1)
+    >>> cropped.shape, offset
+    ((4, 5), (1, 1))
+    """
     lo, hi = [], []
     for k in range(mask.ndim):
         index = np.flatnonzero(mask.any(axis=tuple(a for a in range(mask.ndim) if a != k)))

@@ -25,7 +25,22 @@ FIELD = re.compile(r"(\w+)=(\S+)")
 
 
 def fields_of(text):
-    """The ``key=value`` fields of a marker line's tail, as strings."""
+    """The ``key=value`` fields of a marker line's tail, as strings.
+
+    Parameters
+    ----------
+    text : str
+        What follows the marker word.
+
+    Returns
+    -------
+    dict of str to str
+
+    Examples
+    --------
+    >>> fields_of(" inserted=800 atoms=800 lost=0")
+    {'inserted': '800', 'atoms': '800', 'lost': '0'}
+    """
     return dict(FIELD.findall(text))
 
 
@@ -57,7 +72,28 @@ class ScreenRecord:
 
 
 def parse_screen(text):
-    """A run's screen output (``screen.txt``) as a :class:`ScreenRecord`."""
+    r"""A run's screen output (``screen.txt``) as a :class:`ScreenRecord`.
+
+    Parameters
+    ----------
+    text : str
+        Everything LIGGGHTS printed.
+
+    Returns
+    -------
+    ScreenRecord
+
+    Examples
+    --------
+    >>> record = parse_screen("inserted 800 particle templates\n"
+    ...                       "ODEC_STAGE shear steps=60000\n"
+    ...                       "ODEC_CONSOLIDATED stage=test steady=1\n"
+    ...                       "ODEC_RUN_COMPLETE inserted=800 atoms=800 lost=0\n")
+    >>> record.complete, record.test_consolidation_steady, record.inserted, record.sentinel["lost"]
+    (True, True, (800,), '0')
+    >>> parse_screen("ERROR: Lost atoms: original 800 current 799\n").errors
+    ('ERROR: Lost atoms: original 800 current 799',)
+    """
     errors, stages, consolidations, inserted, sentinel = [], [], [], [], None
     for line in text.splitlines():
         if line.lstrip().startswith("ERROR"):

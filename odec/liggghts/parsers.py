@@ -71,10 +71,34 @@ def _numbers(fields, name, number):
 
 
 def parse_log_thermo(source):
-    """Thermo blocks of a LIGGGHTS log, one DataFrame per ``run``, columns named as in the header row.
+    r"""Thermo blocks of a LIGGGHTS log, one DataFrame per ``run``, columns named as in the header row.
 
     A block whose run was cut off (no ``Loop time`` line) is returned too, with ``df.attrs["complete"] = False``;
     a last line cut mid-way (no final newline) is not read as a row.
+
+    Parameters
+    ----------
+    source : str or path
+        A log file (plain or ``.gz``), or the log's text itself (any string holding a newline).
+
+    Returns
+    -------
+    list of DataFrame
+
+    Raises
+    ------
+    ParseError
+        When the file cannot be read or holds binary data.
+
+    Examples
+    --------
+    >>> log = ("Step Atoms KinEng\n"
+    ...        "0 800 0\n"
+    ...        "1000 800 1.5e-09\n"
+    ...        "Loop time of 2.5 on 1 procs for 1000 steps with 800 atoms\n")
+    >>> [block] = parse_log_thermo(log)
+    >>> block["KinEng"].tolist(), block.attrs["complete"]
+    ([0.0, 1.5e-09], True)
     """
     text, name = _read_text(source)
     blocks = []
@@ -110,11 +134,30 @@ _LOOP_TIME = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) s
 
 
 def parse_stage_costs(source):
-    """Time and work per stage of an odec run, from its LIGGGHTS log: a DataFrame with one row per stage (in the
-    order met) and columns ``stage``, ``seconds`` (LIGGGHTS' loop time), ``steps`` and ``atom_steps`` (atoms times
-    steps, summed over the stage's ``run`` commands).
+    r"""Time and work per stage of an odec run, from its LIGGGHTS log.
 
     Stages are named by the ``ODEC_STAGE name`` lines the odec script prints; loops before the first are ``start``.
+
+    Parameters
+    ----------
+    source : str or path
+        A log file (plain or ``.gz``), or its text.
+
+    Returns
+    -------
+    DataFrame
+        One row per stage in the order met; columns ``stage``, ``seconds`` (LIGGGHTS' loop time), ``steps`` and
+        ``atom_steps`` (atoms times steps, summed over the stage's ``run`` commands).
+
+    Examples
+    --------
+    >>> log = ("ODEC_STAGE settle\n"
+    ...        "Loop time of 2.0 on 1 procs for 1000 steps with 800 atoms\n"
+    ...        "ODEC_STAGE shear\n"
+    ...        "Loop time of 3.0 on 1 procs for 500 steps with 800 atoms\n"
+    ...        "Loop time of 1.0 on 1 procs for 500 steps with 800 atoms\n")
+    >>> parse_stage_costs(log).values.tolist()
+    [['settle', 2.0, 1000, 800000], ['shear', 4.0, 1000, 800000]]
     """
     text, _ = _read_text(source)
     stage, order, totals = "start", [], {}
@@ -147,7 +190,34 @@ def _thermo_frame(header, rows, *, complete):
 
 
 def parse_fix_print(source):
-    """A ``fix print ... title "a b c" file F`` history: DataFrame with the title's column names."""
+    r"""A ``fix print ... title "a b c" file F`` history: a DataFrame with the title's column names.
+
+    Parameters
+    ----------
+    source : str or path
+        A history file (plain or ``.gz``), or its text.
+
+    Returns
+    -------
+    DataFrame
+        A ``step`` column is made integer.
+
+    Raises
+    ------
+    ParseError
+        Naming the file and line: empty, no column names, a row with too few or too many values, a non-number, or
+        a last line without its newline (the file was cut while being written).
+
+    Examples
+    --------
+    >>> history = parse_fix_print("# step shear_disp tau\n0 0 0\n100 1e-06 5200.5\n")
+    >>> history.dtypes["step"].kind, history["tau"].tolist()
+    ('i', [0.0, 5200.5])
+    >>> parse_fix_print("# step tau\n0 0\n100\n")
+    Traceback (most recent call last):
+    ...
+    odec.errors.ParseError: <text>, line 3: 1 values for 2 columns
+    """
     text, name = _read_text(source)
     lines = _complete_lines(text, name)
     if not lines:
@@ -243,10 +313,60 @@ def _parse_dump(source, count_item, data_item):
 
 
 def parse_dump_custom(source):
-    """Frames of a ``dump custom`` file (``ITEM: ATOMS`` columns, e.g. ``id mol type x y z radius``)."""
+    r"""Frames of a ``dump custom`` file (``ITEM: ATOMS`` columns, e.g. ``id mol type x y z radius``).
+
+    Parameters
+    ----------
+    source : str or path
+        A dump file (plain or ``.gz``), or its text.
+
+    Returns
+    -------
+    list of DumpFrame
+        ``id``, ``mol`` and ``type`` columns are made integer.
+
+    Raises
+    ------
+    ParseError
+        Naming the file and line: a frame with fewer rows than it announces, a row of the wrong width, a non-number,
+        a cut last line, or no frame at all.
+
+    Examples
+    --------
+    >>> dump = ("ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n2\n"
+    ...         "ITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+    ...         "ITEM: ATOMS id type x y z radius\n"
+    ...         "1 1 0.2 0.5 0.5 0.1\n2 1 0.4 0.5 0.5 0.1\n")
+    >>> [frame] = parse_dump_custom(dump)
+    >>> frame.step, frame.data["x"].tolist(), frame.box.shape
+    (100, [0.2, 0.4], (3, 2))
+    """
     return _parse_dump(source, "ITEM: NUMBER OF ATOMS", "ITEM: ATOMS")
 
 
 def parse_dump_local(source):
-    """Frames of a ``dump local`` file (``ITEM: ENTRIES`` columns, e.g. contact pairs ``c_contacts[1] c_contacts[2]``)."""
+    r"""Frames of a ``dump local`` file (``ITEM: ENTRIES`` columns, e.g. contact pairs ``c_contacts[1] c_contacts[2]``).
+
+    Parameters
+    ----------
+    source : str or path
+        A dump file (plain or ``.gz``), or its text.
+
+    Returns
+    -------
+    list of DumpFrame
+
+    Raises
+    ------
+    ParseError
+        As `parse_dump_custom`.
+
+    Examples
+    --------
+    >>> dump = ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n1\n"
+    ...         "ITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+    ...         "ITEM: ENTRIES c_contacts[1] c_contacts[2]\n1 2\n")
+    >>> parse_dump_local(dump)[0].data.values.tolist()
+    [[1.0, 2.0]]
+    """
     return _parse_dump(source, "ITEM: NUMBER OF ENTRIES", "ITEM: ENTRIES")

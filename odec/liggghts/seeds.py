@@ -20,9 +20,34 @@ def _is_prime(n):
 
 
 def liggghts_seeds(user_seed, count, *, low=10_007, high=10_000_000):
-    """Return ``count`` distinct primes in [low, high), derived reproducibly from ``user_seed``.
+    """``count`` distinct primes in [low, high), derived reproducibly from ``user_seed`` (LIGGGHTS wants prime seeds).
 
     The same ``user_seed`` always gives the same list; different seeds give different lists.
+
+    Parameters
+    ----------
+    user_seed : int
+        A non-negative whole number (a test's assembly seed).
+    count : int
+        How many seeds (one per random insertion or fix).
+    low, high : int, optional
+        The range of the primes.
+
+    Returns
+    -------
+    list of int
+
+    Raises
+    ------
+    InputError
+        When ``user_seed`` is not a non-negative whole number or ``count`` is not >= 1.
+
+    Examples
+    --------
+    >>> liggghts_seeds(1, 3)
+    [2606587, 9734719, 5857829]
+    >>> liggghts_seeds(1, 3) == liggghts_seeds(1, 3) != liggghts_seeds(2, 3)
+    True
     """
     count = positive_integer("seed count", count)
     if not isinstance(user_seed, (int, np.integer)) or isinstance(user_seed, bool) or user_seed < 0:

@@ -86,8 +86,28 @@ class Gradation:
 
 
 def gradation_statement(sample, d50_mm, cu):
-    """One plain sentence on whether a test of a library ``sample`` (a row with ``name``, ``d50_mm``, ``cu``) uses
-    the sample's own gradation or the one given (median ``d50_mm`` in mm, uniformity ``cu``)."""
+    """One plain sentence on whether a test of a library ``sample`` uses the sample's own gradation or another one.
+
+    Parameters
+    ----------
+    sample : mapping
+        A library sample row, with ``name``, ``d50_mm`` (mm) and ``cu`` (None when not recorded).
+    d50_mm : float
+        Median size the test uses (mm).
+    cu : float
+        Uniformity coefficient D60 / D10 the test uses.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> gradation_statement({"name": "Daytona Beach", "d50_mm": 0.2, "cu": 1.5}, 0.5, 1.5)
+    "the test does not use Daytona Beach's own gradation (D50 0.2 mm, Cu 1.5) but D50 0.5 mm, Cu 1.5: its clump shapes at those sizes"
+    >>> gradation_statement({"name": "sand A", "d50_mm": None, "cu": None}, 0.5, 1.5)
+    'sand A has no recorded gradation; the test uses D50 0.5 mm, Cu 1.5'
+    """
     name, own_d50, own_cu = sample["name"], sample.get("d50_mm"), sample.get("cu")
     used = f"D50 {d50_mm:.4g} mm, Cu {cu:.3g}"
     if own_d50 is None or own_cu is None:

@@ -38,7 +38,23 @@ GAP_MM = 0.04
 
 
 def series(k_a, k_b):
-    """Contact stiffness of two linear springs in series (PFC's linear contact model), N/m."""
+    """Contact stiffness of two linear springs in series (PFC's linear contact model).
+
+    Parameters
+    ----------
+    k_a, k_b : float
+        The two bodies' stiffnesses (N/m).
+
+    Returns
+    -------
+    float
+        k_a k_b / (k_a + k_b) (N/m).
+
+    Examples
+    --------
+    >>> series(1e3, 1e3)  # two of chapter 7.3's balls
+    500.0
+    """
     return k_a * k_b / (k_a + k_b)
 
 
@@ -125,7 +141,32 @@ PROTOCOLS = {
 
 
 def get_protocol(name):
-    """The `Protocol` called ``name``; an unknown name is refused with the known ones."""
+    """The `Protocol` called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        ``"default"`` or ``"dissertation"``.
+
+    Returns
+    -------
+    Protocol
+
+    Raises
+    ------
+    InputError
+        For an unknown name, listing the known ones.
+
+    Examples
+    --------
+    >>> protocol = get_protocol("dissertation")
+    >>> protocol.assemblies, protocol.shear_mm[3]
+    (3, (1.6, 2.1))
+    >>> get_protocol("pfc")
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: unknown shear protocol 'pfc'; known: default, dissertation
+    """
     try:
         return PROTOCOLS[name]
     except (KeyError, TypeError):

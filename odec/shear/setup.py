@@ -44,7 +44,30 @@ PREP_GRAVITY = 200.0 * 9.81  # m/s2, only while the grains settle before the ser
 
 
 def rayleigh_time(radius_m, density, youngs_modulus_pa, poisson_ratio):
-    """Rayleigh wave time (s) of a sphere of ``radius_m``: pi r sqrt(rho/G) / (0.1631 nu + 0.8766)."""
+    """Rayleigh wave time of a sphere: pi r sqrt(rho / G) / (0.1631 nu + 0.8766), with G = E / (2 (1 + nu)).
+
+    The usual time-step scale of Hertz contacts in DEM.
+
+    Parameters
+    ----------
+    radius_m : float
+        Sphere radius (m).
+    density : float
+        Solid density (kg/m3).
+    youngs_modulus_pa : float
+        Young's modulus (Pa).
+    poisson_ratio : float
+
+    Returns
+    -------
+    float
+        The Rayleigh time (s).
+
+    Examples
+    --------
+    >>> f"{rayleigh_time(1e-4, 2650.0, 1e8, 0.3):.3e}"
+    '2.818e-06'
+    """
     shear_modulus = youngs_modulus_pa / (2.0 * (1.0 + poisson_ratio))
     return math.pi * radius_m * math.sqrt(density / shear_modulus) / (0.1631 * poisson_ratio + 0.8766)
 
@@ -65,10 +88,31 @@ class DerivedQuantities:
 
 
 def derive(settings, shape):
-    """Time step, shear velocity (inertial number) and box heights.
+    """Time step, shear velocity (inertial number), shear steps and box heights of a test.
 
     The time step is ``timestep_fraction`` of the Rayleigh time of the smallest sub-sphere under Hertz contacts,
-    and of `linear_critical_timestep` (from the grains' masses and inertia) under ``hooke/stiffness``."""
+    and of `linear_critical_timestep` (from the grains' masses and inertia) under ``hooke/stiffness``. The shear
+    velocity gives the settings' inertial number I = v d50 / (H sqrt(sigma / rho)) on the estimated sample height H.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+        Normalised to unit equivalent diameter.
+
+    Returns
+    -------
+    DerivedQuantities
+        All SI (s, m, m/s, m3); written to the run's ``parameters.json``.
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> d = derive(ShearSettings(), GrainShape.sphere())
+    >>> f"{d.timestep_s:.2e} s, {d.shear_velocity_m_s:.3f} m/s, {d.shear_steps} steps"
+    '7.47e-07 s, 0.046 m/s, 46204 steps'
+    """
     sizes = np.asarray(settings.gradation.sizes_mm) * 1e-3
     fractions = settings.gradation.number_fractions(shape.volume)
     mean_volume = float(np.sum(fractions * shape.volume * sizes ** 3))
@@ -106,8 +150,27 @@ def derive(settings, shape):
 
 
 def layer_width_m(settings, shape):
-    """Quasi-2D: distance (m) between the frictionless front and back planes, a little more than the largest
-    sphere's diameter. 3D: the box width."""
+    """Distance (m) between the frictionless front and back planes of a quasi-2D test; the box width in 3D.
+
+    In 2D it is `LAYER_WIDTH_FACTOR` times the largest sphere's diameter, so that the layer holds one grain.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+
+    Returns
+    -------
+    float
+        Width (m).
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> layer_width_m(ShearSettings(), GrainShape.sphere())
+    0.004
+    """
     if settings.dimension != 2:
         return settings.box_width_mm * 1e-3
     return LAYER_WIDTH_FACTOR * 2.0 * float(shape.radii.max()) * max(settings.gradation.sizes_mm) * 1e-3
@@ -152,8 +215,27 @@ class SampleSize:
 
 
 def sample_size(settings, shape):
-    """The `SampleSize` of a test: the box and the estimated sample height against the longest dimension of
-    the largest grains (`GrainShape.longest_extent` times the largest size class)."""
+    """The `SampleSize` of a test: its box and estimated height against the longest dimension of its largest grains.
+
+    The largest grain is `GrainShape.longest_extent` times the largest size class.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+
+    Returns
+    -------
+    SampleSize
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> size = sample_size(ShearSettings(), GrainShape.sphere())
+    >>> f"{size.width_ratio:.1f} {size.height_ratio:.1f} {size.meets_astm_d3080}"
+    '7.8 3.8 False'
+    """
     largest = shape.longest_extent * max(settings.gradation.sizes_mm)
     width = settings.box_length_mm if settings.dimension == 2 else min(settings.box_length_mm, settings.box_width_mm)
     height = derive(settings, shape).estimated_height_m * 1e3
@@ -161,10 +243,32 @@ def sample_size(settings, shape):
 
 
 def contact_stiffness(settings, shape):
-    """(grain-grain, grain-wall, grain-platen) normal stiffness kn = kt in N/m of a ``hooke/stiffness`` test.
+    """Normal stiffness kn (= kt) of the grain-grain, grain-wall and grain-platen contacts of a ``hooke/stiffness`` test.
 
     In the quasi-2D test with ``stiffness_per_layer_width`` the settings are per metre of layer width (PFC2D's
-    unit-thickness discs) and are multiplied by the layer width."""
+    unit-thickness discs) and are multiplied by the layer width. A missing wall stiffness is the grains'; a missing
+    platen stiffness is the walls'.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+
+    Returns
+    -------
+    tuple of 3 floats
+        (grain-grain, grain-wall, grain-platen) stiffness (N/m).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> settings = replace(ShearSettings(), contact_model="hooke/stiffness", stiffness_n_per_m=1e3,
+    ...                    wall_stiffness_n_per_m=4e4)
+    >>> contact_stiffness(settings, GrainShape.sphere())
+    (1000.0, 40000.0, 40000.0)
+    """
     grain = settings.stiffness_n_per_m
     wall = settings.wall_stiffness_n_per_m if settings.wall_stiffness_n_per_m is not None else grain
     platen = settings.platen_stiffness_n_per_m if settings.platen_stiffness_n_per_m is not None else wall
@@ -183,11 +287,33 @@ def _unit_vectors(n=96):
 
 
 def smallest_contact_mass(shape, *, density=1.0, size=1.0):
-    """The smallest effective mass (kg) that a contact force on the surface of a rigid grain of ``shape`` sees.
+    """The smallest effective mass that a contact force on the surface of a rigid grain of ``shape`` sees.
 
     A force along ``n`` at the point ``p`` (from the centre of mass) accelerates that point as a mass m_eff with
     1 / m_eff = 1 / m + (p x n)^T I^-1 (p x n). The minimum is taken over points on every sub-sphere's surface and
     over the normal and tangential directions there (kt = kn, so tangential springs count). A sphere gives m / 3.5.
+
+    Parameters
+    ----------
+    shape : GrainShape
+        Normalised to unit equivalent diameter.
+    density : float, optional
+        Solid density (kg/m3).
+    size : float, optional
+        The grain's equivalent diameter (m).
+
+    Returns
+    -------
+    float
+        The mass (kg).
+
+    Examples
+    --------
+    >>> import math
+    >>> from odec.clumps.shapes import GrainShape
+    >>> mass = 2650.0 * math.pi / 6 * 1e-3 ** 3  # a 1 mm sphere
+    >>> f"{smallest_contact_mass(GrainShape.sphere(), density=2650.0, size=1e-3) / mass:.4f}"
+    '0.2857'
     """
     mass = density * shape.volume * size ** 3
     inverse = np.linalg.inv(density * np.asarray(shape.inertia, dtype=float) * size ** 5)
@@ -206,12 +332,32 @@ def smallest_contact_mass(shape, *, density=1.0, size=1.0):
 
 
 def linear_critical_timestep(settings, shape):
-    """Critical time step (s) of linear springs on the lightest grain: 2 sqrt(m_eff / k), the stability limit of
-    the velocity-Verlet scheme for one spring.
+    """Critical time step of linear springs on the lightest grain: 2 sqrt(m_eff / k), velocity-Verlet's limit.
 
-    ``m_eff`` is `smallest_contact_mass` of the smallest size class (each shape of a mixture). Grain pairs
-    halve it; walls are immovable. The smaller of the grain-grain (stiffness kn) and grain-wall (wall kn) limits
+    ``m_eff`` is `smallest_contact_mass` of the smallest size class (each shape of a mixture). Grain pairs halve
+    it; walls are immovable. The smaller of the grain-grain (stiffness kn) and grain-wall (wall or platen kn) limits
     is returned; ``timestep_fraction`` of it leaves room for a grain's several contacts at once.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+        Of a ``hooke/stiffness`` test.
+    shape : GrainShape or GrainMixture
+
+    Returns
+    -------
+    float
+        The critical time step (s).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> settings = replace(ShearSettings(), contact_model="hooke/stiffness", stiffness_n_per_m=1e3,
+    ...                    wall_stiffness_n_per_m=4e4, platen_stiffness_n_per_m=1e4)
+    >>> f"{linear_critical_timestep(settings, GrainShape.sphere()):.3e}"
+    '8.729e-07'
     """
     size = min(settings.gradation.sizes_mm) * 1e-3
     k_grain, k_wall, k_platen = contact_stiffness(settings, shape)
@@ -241,6 +387,20 @@ def template_text(name="shear3d.in"):
 
     A source checkout (or an editable install) reads the repository's folder; a wheel carries a copy as
     ``odec.liggghts_templates``.
+
+    Parameters
+    ----------
+    name : str, optional
+        The template's file name.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> template_text("shear3d.in").startswith("# odec: direct shear test")
+    True
     """
     checkout = Path(__file__).resolve().parents[2] / "liggghts_templates" / name
     if checkout.is_file():
@@ -264,7 +424,36 @@ class ShearInputSet:
 
 
 def make_input_set(settings, shape, *, source_clump_text=None):
-    """Build the run directory contents for ``settings`` with grains of ``shape`` (pure: writes nothing)."""
+    """The files of a run directory for ``settings`` with grains of ``shape`` (pure: writes nothing).
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+        Of the settings' dimension.
+    source_clump_text : str, optional
+        The clump file the shape came from, kept beside the run for the record (LIGGGHTS does not read it).
+
+    Returns
+    -------
+    ShearInputSet
+        ``files`` (name -> text: the script ``in.shear``, its included parts, meshes, clump templates and
+        ``parameters.json``) and ``parameters``.
+
+    Raises
+    ------
+    InputError
+        When the shape's dimension is not the test's, or a setting does not fit the shape (a gap a sub-sphere could
+        slip into).
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> inputs = make_input_set(ShearSettings(), GrainShape.sphere())
+    >>> sorted(inputs.files)
+    ['consolidate.in', 'contact.in', 'friction.in', 'in.shear', 'lower_box.stl', 'parameters.json', 'params.in', 'particles.in', 'platen.stl', 'upper_box.stl', 'walls.in']
+    """
     if shape.dimension != settings.dimension:
         raise InputError(f"a {shape.dimension}D grain shape ({shape.name!r}) in a {settings.dimension}D shear test")
     d = derive(settings, shape)
@@ -373,9 +562,29 @@ def make_input_set(settings, shape, *, source_clump_text=None):
 
 
 def default_gap_mm(settings, shape):
-    """The gap (mm) between the box halves when none is given: ``gap_fraction`` D50, kept below 0.9 of the
-    smallest sub-sphere's diameter (no grain can pass it, and no clump can wedge a small sphere into it; measured:
-    with a gap of 0.14 mm, tips of the Daytona clump's 0.05 mm spheres sat 0.1 mm deep in the slit)."""
+    """The gap (mm) between the box halves when none is given.
+
+    ``gap_fraction`` D50, kept below 0.9 of the smallest sub-sphere's diameter: no grain can pass it, and no clump
+    can wedge a small sphere into it (measured: with a gap of 0.14 mm, tips of the Daytona clump's 0.05 mm spheres
+    sat 0.1 mm deep in the slit).
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+
+    Returns
+    -------
+    float
+        The gap (mm).
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> f"{default_gap_mm(ShearSettings(), GrainShape.sphere()):.4f}"
+    '0.1875'
+    """
     return min(settings.gap_fraction * settings.gradation.d50_mm, 0.9 * _narrowest_subsphere_mm(settings, shape))
 
 
@@ -385,8 +594,33 @@ def _narrowest_subsphere_mm(settings, shape):
 
 
 def box_gap_mm(settings, shape):
-    """The gap (mm) of this test: ``gap_mm`` if given (refused when a sub-sphere could slip into it), else
-    `default_gap_mm`. A campaign gives every material the same ``gap_mm``."""
+    """The gap (mm) of this test: ``gap_mm`` if given, else `default_gap_mm`.
+
+    A campaign gives every material the same ``gap_mm``.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+
+    Returns
+    -------
+    float
+        The gap (mm).
+
+    Raises
+    ------
+    InputError
+        When ``gap_mm`` is wider than the smallest sub-sphere: grains could slip between the box halves.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> box_gap_mm(replace(ShearSettings(), gap_mm=0.04), GrainShape.sphere())
+    0.04
+    """
     if settings.gap_mm is None:
         return default_gap_mm(settings, shape)
     narrowest = _narrowest_subsphere_mm(settings, shape)
@@ -522,13 +756,33 @@ def _particles_text(s, shape, seeds):
 
 
 def run_key(settings, shape, inputs=None):
-    """A short hash of what defines a run: its settings and every file LIGGGHTS reads (the rendered script,
-    parameters, contact and particle files, meshes and clump templates), stable across sessions.
+    """A short hash of what defines a run: its settings and every file LIGGGHTS reads; stable across sessions.
 
-    Anything that changes what LIGGGHTS reads (a template, a module constant such as the servo gain or the skin,
-    the grain shape) changes the key, so a campaign never takes an older run's results for this one.
-    ``parameters.json`` (odec's record of the run) and the copied source clump are not read by LIGGGHTS and do
-    not count. ``inputs`` is the run's `ShearInputSet` when already made.
+    The files are the rendered script, parameters, contact and particle files, meshes and clump templates. Anything
+    that changes what LIGGGHTS reads (a template, a module constant such as the servo gain or the skin, the grain
+    shape) changes the key, so a campaign never takes an older run's results for this one. ``parameters.json``
+    (odec's record of the run) and the copied source clump are not read by LIGGGHTS and do not count.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+    inputs : ShearInputSet, optional
+        The run's input set when already made (`make_input_set`).
+
+    Returns
+    -------
+    str
+        12 hexadecimal digits.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> key = run_key(ShearSettings(), GrainShape.sphere())
+    >>> len(key), key == run_key(replace(ShearSettings(), seed=2), GrainShape.sphere())
+    (12, False)
     """
     inputs = inputs if inputs is not None else make_input_set(settings, shape)
     files = {name: hashlib.sha256(text.encode()).hexdigest() for name, text in sorted(inputs.files.items())
