@@ -23,7 +23,29 @@ _EIGHT = np.ones((3, 3), dtype=bool)
 
 
 def pixel_size(value, name):
-    """``value`` as a pixel size in mm, refusing NaN, <= 0 and sizes no sand image has (a units mistake)."""
+    """``value`` as a pixel size in mm, refusing NaN, <= 0 and sizes no sand image has (a units mistake).
+
+    Parameters
+    ----------
+    value : float or str
+        The size (mm).
+    name : str
+        The image it belongs to, for the message.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        Naming ``name``.
+
+    Examples
+    --------
+    >>> pixel_size("0.01", "grains.png")
+    0.01
+    """
     return grid_step(value, name, "pixel")
 
 
@@ -82,8 +104,43 @@ def _as_mask(mask, name):
 def grain_from_mask(mask, pixel_size_mm, *, source="", label=1, min_pixels=MIN_GRAIN_PIXELS):
     """One grain from a boolean mask holding exactly one grain (holes are filled).
 
-    Raises InputError for an empty mask, several separate grains, a grain touching the array border, fewer than
-    ``min_pixels`` pixels, or a pixel size that is not a finite positive number.
+    Parameters
+    ----------
+    mask : (rows, cols) array_like of bool or 0/1
+    pixel_size_mm : float
+        Side of a pixel (mm).
+    source : str, optional
+        Where the mask came from, for names and messages.
+    label : int, optional
+        The grain's number in its source.
+    min_pixels : int, optional
+        Fewer pixels are refused: the outline descriptors need a resolved outline.
+
+    Returns
+    -------
+    Grain2D
+        Cropped to the grain plus a background margin; ``origin`` says where the crop sits in ``mask``.
+
+    Raises
+    ------
+    InputError
+        For an empty mask, several separate grains, a grain touching the array border, fewer than ``min_pixels``
+        pixels, or a pixel size that is not a finite positive number.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skimage.draw import disk
+    >>> mask = np.zeros((40, 40), bool)
+    >>> mask[disk((20, 20), 12)] = True
+    >>> grain = grain_from_mask(mask, 0.01, source="disc")
+    >>> grain.name, grain.pixel_count, grain.origin
+    ('disc#1', 437, (7, 7))
+    >>> mask[1:8, 1:8] = True
+    >>> grain_from_mask(mask, 0.01, source="two")
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: mask 'two' holds 2 separate grains; use grains_from_mask to split them
     """
     name = f"mask {source!r}" if source else "mask"
     h = pixel_size(pixel_size_mm, name)
@@ -111,6 +168,25 @@ def self_intersection(x, y, *, chunk=256):
 
     Edge i runs from point i to point i + 1. Adjacent edges may only share their common point: an edge that doubles
     back along the previous one counts as an overlap.
+
+    Parameters
+    ----------
+    x, y : (M,) ndarray
+        The polygon's points, not repeating the first.
+    chunk : int, optional
+        Edges compared at once (memory: chunk x M).
+
+    Returns
+    -------
+    tuple of 2 ints, or None
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> print(self_intersection(np.array([0, 1, 1, 0.]), np.array([0, 0, 1, 1.])))
+    None
+    >>> self_intersection(np.array([0, 1, 0, 1.]), np.array([0, 0, 1, 1.]))  # a bow tie
+    (1, 3)
     """
     p = np.column_stack([x, y]).astype(float)
     q = np.roll(p, -1, axis=0)
@@ -156,10 +232,38 @@ def self_intersection(x, y, *, chunk=256):
 
 
 def grain_from_outline(x_mm, y_mm, pixel_size_mm, *, source="", label=1):
-    """One grain from a closed outline (x, y in mm, either direction, last point need not repeat the first).
+    """One grain from a closed outline (x, y in mm, either direction; the last point need not repeat the first).
 
     The outline is kept exact for the outline descriptors; it is also rasterised at ``pixel_size_mm`` for the
     area-based ones (inscribed circle, erosion-dilation texture).
+
+    Parameters
+    ----------
+    x_mm, y_mm : (M,) array_like
+        The outline's points (mm).
+    pixel_size_mm : float
+        Pixel side (mm) of the rasterised mask.
+    source : str, optional
+    label : int, optional
+
+    Returns
+    -------
+    Grain2D
+        With ``outline_px`` set.
+
+    Raises
+    ------
+    InputError
+        For x and y of different lengths, NaN, fewer than 3 distinct points, no enclosed area, an outline that
+        crosses itself, or one that covers too few pixels at ``pixel_size_mm``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> grain = grain_from_outline(0.5 * np.cos(t), 0.25 * np.sin(t), 0.01, source="ellipse")
+    >>> grain.pixel_count, grain.outline_px is not None
+    (3895, True)
     """
 
     name = f"outline {source!r}" if source else "outline"
@@ -197,7 +301,32 @@ def grain_from_outline(x_mm, y_mm, pixel_size_mm, *, source="", label=1):
 
 
 def read_grey_image(path):
-    """An image file (PNG, TIFF, JPEG, ...) as a 2D float array of grey levels, refusing colour stacks and NaN."""
+    """An image file (PNG, TIFF, JPEG, ...) as a 2D float array of grey levels.
+
+    Parameters
+    ----------
+    path : str or path
+
+    Returns
+    -------
+    (rows, cols) ndarray of float
+
+    Raises
+    ------
+    InputError
+        Naming the file: unreadable, not an image, a colour image or a stack of several, or NaN values.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from skimage.io import imsave
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "grey.png"
+    >>> imsave(path, np.tile(np.arange(6, dtype=np.uint8) * 40, (8, 1)))
+    >>> image = read_grey_image(path)
+    >>> image.shape, image.dtype, float(image.max())
+    ((8, 6), dtype('float64'), 200.0)
+    """
     import imageio.v3 as iio
 
     path = Path(path)
@@ -225,13 +354,16 @@ def read_grey_image(path):
 
 def segment_grains(image, pixel_size_mm, *, source="image", threshold=None, polarity="auto", clean_radius=1,
                    min_pixels=MIN_GRAIN_PIXELS, keep_border=False):
-    """Threshold, clean, fill and label a grey image; return a `SegmentedImage`.
+    """Threshold, clean, fill and label a grey image.
 
     Parameters
     ----------
-    image : (rows, cols) array of grey levels, or bool (already thresholded).
+    image : (rows, cols) array_like
+        Grey levels, or booleans (already thresholded).
     pixel_size_mm : float
         Pixel side (mm).
+    source : str, optional
+        Where the image came from, for names and messages.
     threshold : float, optional
         Grey level between grains and background; Otsu's when omitted.
     polarity : {"auto", "light", "dark"}
@@ -243,6 +375,28 @@ def segment_grains(image, pixel_size_mm, *, source="image", threshold=None, pola
         Grains with fewer pixels are skipped (and reported).
     keep_border : bool
         Keep grains touching the image border (their outline is cut); default False.
+
+    Returns
+    -------
+    SegmentedImage
+        The grains, the skipped regions with their reason, the threshold used and the label image.
+
+    Raises
+    ------
+    InputError
+        Naming ``source``: not 2D, empty, NaN, uniform, nothing on one side of the threshold, or a bad
+        ``polarity``, ``threshold`` or ``min_pixels``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skimage.draw import disk
+    >>> image = np.full((60, 60), 0.1)
+    >>> image[disk((30, 30), 15)] = 0.9
+    >>> image[disk((10, 45), 6)] = 0.8
+    >>> segmented = segment_grains(image, 0.01, source="grey")
+    >>> [grain.name for grain in segmented.grains], segmented.skipped
+    (['grey#1', 'grey#2'], [])
     """
     from skimage.filters import threshold_otsu
     from skimage.morphology import disk
@@ -311,13 +465,74 @@ def segment_grains(image, pixel_size_mm, *, source="image", threshold=None, pola
 
 
 def grains_from_image(path, pixel_size_mm, **options):
-    """Read an image file and segment it (see `segment_grains` for the options)."""
+    """Read an image file and segment it (`read_grey_image`, then `segment_grains`).
+
+    Parameters
+    ----------
+    path : str or path
+        PNG, TIFF, JPEG, ... of grains on a contrasting background.
+    pixel_size_mm : float
+        Pixel side (mm).
+    **options
+        Passed to `segment_grains` (threshold, polarity, clean_radius, min_pixels, keep_border).
+
+    Returns
+    -------
+    SegmentedImage
+        Its ``source`` is the file's name.
+
+    Raises
+    ------
+    InputError
+        Naming the file, as `read_grey_image` and `segment_grains` do.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from skimage.draw import disk
+    >>> from skimage.io import imsave
+    >>> image = np.full((60, 60), 25, np.uint8)
+    >>> image[disk((30, 30), 15)] = 230
+    >>> image[disk((10, 45), 6)] = 200
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "grains.png"
+    >>> imsave(path, image)
+    >>> segmented = grains_from_image(path, 0.01)
+    >>> segmented.source, len(segmented.grains)
+    ('grains.png', 2)
+    """
     image = read_grey_image(path)
     return segment_grains(image, pixel_size_mm, source=Path(path).name, **options)
 
 
 def grains_from_mask(mask, pixel_size_mm, *, source="mask", min_pixels=MIN_GRAIN_PIXELS, keep_border=False):
-    """Every grain of a boolean mask that may hold many (no threshold, no cleaning)."""
+    """Every grain of a boolean mask that may hold many (no threshold, no cleaning).
+
+    Parameters
+    ----------
+    mask : (rows, cols) array_like of bool or 0/1
+    pixel_size_mm : float
+        Pixel side (mm).
+    source : str, optional
+    min_pixels : int, optional
+        Smaller regions are skipped (and listed in ``skipped``).
+    keep_border : bool, optional
+        Keep grains that touch the border (their outline is cut).
+
+    Returns
+    -------
+    SegmentedImage
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skimage.draw import disk
+    >>> mask = np.zeros((40, 40), bool)
+    >>> mask[disk((20, 20), 12)] = True
+    >>> mask[1:8, 1:8] = True
+    >>> [grain.pixel_count for grain in grains_from_mask(mask, 0.01).grains]
+    [49, 437]
+    """
     array = _as_mask(mask, f"mask {source!r}")
     return segment_grains(array, pixel_size_mm, source=source, clean_radius=0, min_pixels=min_pixels,
                           keep_border=keep_border)

@@ -66,15 +66,62 @@ class SegmentedVolume:
 
 
 def voxel_size(value, name):
-    """``value`` as a voxel size in mm, refusing NaN, <= 0 and sizes no sand scan has (a units mistake)."""
+    """``value`` as a voxel size in mm, refusing NaN, <= 0 and sizes no sand scan has (a units mistake).
+
+    Parameters
+    ----------
+    value : float or str
+        The size (mm).
+    name : str
+        The scan it belongs to, for the message.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        Naming ``name``.
+
+    Examples
+    --------
+    >>> voxel_size("0.005", "scan.tif")
+    0.005
+    """
     return grid_step(value, name, "voxel")
 
 
 def grain_from_voxels(mask, voxel_size_mm, *, source="", label=1, min_voxels=MIN_GRAIN_VOXELS):
     """One grain from a boolean 3D mask holding exactly one grain (holes filled).
 
-    Refuses an empty or full volume, several grains, a grain touching the border, fewer than ``min_voxels`` voxels,
-    a grain one voxel thick in some direction, and a voxel size that is not a finite positive number.
+    Parameters
+    ----------
+    mask : (nz, ny, nx) array_like of bool or 0/1
+    voxel_size_mm : float
+        Voxel side (mm).
+    source : str, optional
+    label : int, optional
+    min_voxels : int, optional
+        Fewer voxels are refused.
+
+    Returns
+    -------
+    Grain3D
+
+    Raises
+    ------
+    InputError
+        For an empty or full volume, several grains, a grain touching the border, fewer than ``min_voxels`` voxels,
+        a grain one voxel thick in some direction, and a voxel size that is not a finite positive number.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skimage.morphology import ball
+    >>> grain = grain_from_voxels(np.pad(ball(8), 2), 0.02, source="ball")
+    >>> grain.name, grain.voxel_count
+    ('ball#1', 2109)
     """
     name = f"volume {source!r}" if source else "volume"
     h = voxel_size(voxel_size_mm, name)
@@ -103,7 +150,31 @@ def grain_from_voxels(mask, voxel_size_mm, *, source="", label=1, min_voxels=MIN
 
 
 def read_ct_stack(path):
-    """A CT stack as a 3D float array: a multi-page TIFF, or a folder of 2D slices (TIFF/PNG, sorted by name)."""
+    """A CT stack as a 3D float array: a multi-page TIFF, or a folder of 2D slices (TIFF/PNG, sorted by name).
+
+    Parameters
+    ----------
+    path : str or path
+
+    Returns
+    -------
+    (nz, ny, nx) ndarray of float
+
+    Raises
+    ------
+    InputError
+        Naming the file or folder: missing, unreadable, a folder without slices, slices of different shapes,
+        not 3D, or NaN.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np, tifffile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "stack.tif"
+    >>> tifffile.imwrite(path, np.zeros((5, 8, 8), np.uint8))
+    >>> read_ct_stack(path).shape
+    (5, 8, 8)
+    """
     import tifffile
 
     path = Path(path)
@@ -141,10 +212,43 @@ def read_ct_stack(path):
 
 def segment_volume(volume, voxel_size_mm, *, source="volume", threshold=None, polarity="auto", clean_radius=1,
                    split=True, split_depth=2.0, min_voxels=MIN_GRAIN_VOXELS, keep_border=False, progress=None):
-    """Threshold, clean, fill, label and split a CT volume; return a `SegmentedVolume`.
+    """Threshold, clean, fill, label and split a CT volume.
 
-    ``split_depth`` (voxels): touching grains are split where the distance transform has separate maxima at least
-    this much higher than the saddle between them (h-maxima markers, then a watershed of the distance map).
+    Parameters
+    ----------
+    volume : (nz, ny, nx) array_like
+        Grey levels, or booleans.
+    voxel_size_mm : float
+        Voxel side (mm).
+    source : str, optional
+    threshold : float, optional
+        Otsu's when omitted.
+    polarity : {"auto", "light", "dark"}
+        As in `odec.grains.grain2d.segment_grains`.
+    clean_radius : int
+        Radius (voxels) of the ball of the opening and closing; 0 skips cleaning.
+    split : bool
+        Split touching grains.
+    split_depth : float
+        Touching grains are split where the distance transform has separate maxima at least this much (voxels)
+        higher than the saddle between them (h-maxima markers, then a watershed of the distance map).
+    min_voxels : int
+    keep_border : bool
+    progress : callable, optional
+        Called with a short message per stage.
+
+    Returns
+    -------
+    SegmentedVolume
+        The grains, the skipped regions, the threshold and how many grains came from splitting.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skimage.morphology import ball
+    >>> segmented = segment_volume(np.pad(ball(6), 9).astype(float), 0.01, source="v")
+    >>> len(segmented.grains), segmented.split, segmented.grains[0].voxel_count
+    (1, 0, 901)
     """
     from skimage.filters import threshold_otsu
     from skimage.morphology import ball
@@ -235,13 +339,61 @@ def _watershed_split(foreground, labels, depth):
 
 
 def grains_from_ct(path, voxel_size_mm, **options):
-    """Read a CT stack (file or folder of slices) and segment it (see `segment_volume`)."""
+    """Read a CT stack (file or folder of slices) and segment it (`read_ct_stack`, then `segment_volume`).
+
+    Parameters
+    ----------
+    path : str or path
+        A multi-page TIFF, or a folder of 2D slices.
+    voxel_size_mm : float
+        Voxel side (mm).
+    **options
+        Passed to `segment_volume`.
+
+    Returns
+    -------
+    SegmentedVolume
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np, tifffile
+    >>> from skimage.morphology import ball
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "stack.tif"
+    >>> tifffile.imwrite(path, (200 * np.pad(ball(6), 9)).astype(np.uint8))
+    >>> len(grains_from_ct(path, 0.01).grains)
+    1
+    """
     return segment_volume(read_ct_stack(path), voxel_size_mm, source=Path(path).name, **options)
 
 
 def voxelize_mesh(vertices, faces, pitch):
-    """Boolean mask of the voxel centres inside a closed triangle mesh (even-odd rule along x), and the
-    coordinates of voxel (0, 0, 0)'s centre. Exact for centres: no half-voxel growth of surface-voxel methods."""
+    """Boolean mask of the voxel centres inside a closed triangle mesh (even-odd rule along x).
+
+    Exact for centres: no half-voxel growth of surface-voxel methods.
+
+    Parameters
+    ----------
+    vertices : (V, 3) array_like
+    faces : (F, 3) array_like of int
+    pitch : float
+        Voxel side, in the vertices' unit.
+
+    Returns
+    -------
+    mask : (nx, ny, nz) ndarray of bool
+        With at least a voxel of background all round.
+    origin : (3,) ndarray
+        Coordinates of voxel (0, 0, 0)'s centre.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> sphere = trimesh.creation.icosphere(subdivisions=3, radius=0.5)
+    >>> mask, origin = voxelize_mesh(sphere.vertices, sphere.faces, 0.1)
+    >>> mask.shape, int(mask.sum()), origin.tolist()
+    ((15, 15, 15), 487, [-0.7, -0.7, -0.7])
+    """
     v = np.asarray(vertices, dtype=float)
     lo = v.min(axis=0) - 2 * pitch
     n = np.ceil((v.max(axis=0) + 2 * pitch - lo) / pitch).astype(int) + 1
@@ -263,7 +415,7 @@ def voxelize_mesh(vertices, faces, pitch):
     with np.errstate(divide="ignore", invalid="ignore"):
         l1 = ((py - a[:, 1]) * (c[:, 2] - a[:, 2]) - (c[:, 1] - a[:, 1]) * (pz - a[:, 2])) / det
         l2 = ((b[:, 1] - a[:, 1]) * (pz - a[:, 2]) - (py - a[:, 1]) * (b[:, 2] - a[:, 2])) / det
-    inside = (det != 0) & (l1 >= 0) & (l2 >= 0) & (l1 + l2 <= 1)
+        inside = (det != 0) & (l1 >= 0) & (l2 >= 0) & (l1 + l2 <= 1)  # NaN where det = 0 compares False
     x = a[:, 0] + l1 * (b[:, 0] - a[:, 0]) + l2 * (c[:, 0] - a[:, 0])
     gy, gz, x = gy[inside], gz[inside], x[inside]
     mask = np.zeros((n[0], n[1], n[2]), dtype=bool)
@@ -284,7 +436,34 @@ def voxelize_mesh(vertices, faces, pitch):
 
 
 def load_mesh(path, *, repair=False):
-    """A watertight triangle mesh (trimesh) from STL/OBJ/PLY, or InputError saying what is wrong with it."""
+    """A watertight triangle mesh from an STL, OBJ or PLY file.
+
+    Parameters
+    ----------
+    path : str or path
+    repair : bool, optional
+        Let trimesh merge vertices, fill small holes and fix normals first.
+
+    Returns
+    -------
+    trimesh.Trimesh
+
+    Raises
+    ------
+    InputError
+        Naming the file and what is wrong: missing, unreadable, no triangles, NaN coordinates, not watertight,
+        several bodies, or no enclosed volume.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import trimesh
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "sphere.stl"
+    >>> _ = trimesh.creation.icosphere(subdivisions=3, radius=0.5).export(path)
+    >>> mesh = load_mesh(path)
+    >>> mesh.is_watertight, len(mesh.faces)
+    (True, 1280)
+    """
     import trimesh
 
     path = Path(path)
@@ -318,7 +497,35 @@ def grain_from_mesh(mesh_or_path, *, voxel_size_mm=None, voxels_across=100, unit
                     source=None):
     """Voxelise a closed mesh: at ``voxel_size_mm``, or ``voxels_across`` voxels across its equivalent diameter.
 
-    ``units_mm``: millimetres per mesh unit (0.001 for a mesh in micrometres).
+    Parameters
+    ----------
+    mesh_or_path : trimesh.Trimesh, str or path
+        A mesh, or an STL/OBJ/PLY file (`load_mesh`).
+    voxel_size_mm : float, optional
+        Voxel side (mm); overrides ``voxels_across``.
+    voxels_across : int, optional
+    units_mm : float, optional
+        Millimetres per mesh unit (0.001 for a mesh in micrometres).
+    repair : bool, optional
+        Let trimesh fill small holes and fix normals first.
+    source : str, optional
+        Defaults to the file's name.
+
+    Returns
+    -------
+    Grain3D
+
+    Raises
+    ------
+    InputError
+        As `load_mesh`, or when the voxel size would put more than 600 voxels across the grain.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> grain = grain_from_mesh(trimesh.creation.icosphere(subdivisions=3, radius=0.5), voxels_across=20)
+    >>> grain.mask.shape, f"{grain.voxel_size_mm:.4f}"
+    ((24, 24, 24), '0.0499')
     """
     import trimesh
 
@@ -340,8 +547,35 @@ def grain_from_mesh(mesh_or_path, *, voxel_size_mm=None, voxels_across=100, unit
 
 
 def grain_from_sh(path_or_coefficients, *, voxels_across=100, size_mm=None, source=None):
-    """Voxelise a spherical-harmonic grain (VCCTL ``n m Re Im`` file or coefficients), ``voxels_across`` voxels
-    across its equivalent diameter, in file units or rescaled to an equivalent diameter of ``size_mm``."""
+    """Voxelise a spherical-harmonic grain, ``voxels_across`` voxels across its equivalent diameter.
+
+    Parameters
+    ----------
+    path_or_coefficients : str, path or dict
+        A VCCTL ``n m Re Im`` file, or coefficients {(n, m): complex}.
+    voxels_across : int, optional
+    size_mm : float, optional
+        Rescale to this equivalent diameter (mm); the file's units otherwise.
+    source : str, optional
+        Defaults to the file's name.
+
+    Returns
+    -------
+    Grain3D
+        With ``coefficients`` and ``centre_vox`` set.
+
+    Raises
+    ------
+    InputError
+        For a file that `odec.geometry.harmonics.read_anm` refuses.
+
+    Examples
+    --------
+    >>> from odec.examples import example_grain_path
+    >>> grain = grain_from_sh(example_grain_path("ma106a-00002"), voxels_across=30, size_mm=0.4)
+    >>> grain.name, grain.mask.shape
+    ('MA106A-1-fine-anm-00002.dat#1', (52, 55, 19))
+    """
 
     if isinstance(path_or_coefficients, dict):
         coefficients, name = path_or_coefficients, source or "coefficients"

@@ -19,7 +19,27 @@ from ..atomic import write_text_atomic
 
 
 def degree_spectrum(coefficients, degree=None):
-    """E_n = sum_m |a_nm|^2 / |a_00|^2 for n = 0 .. degree (of a coefficient dict)."""
+    """The degree spectrum E_n = sum_m |a_nm|^2 / |a_00|^2 of a spherical-harmonic expansion, n = 0 .. degree.
+
+    Parameters
+    ----------
+    coefficients : dict
+        {(n, m): complex}, -n <= m <= n.
+    degree : int, optional
+        The highest degree; the expansion's own when omitted.
+
+    Returns
+    -------
+    (degree + 1,) ndarray
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from odec.examples import example_grain_path
+    >>> from odec.geometry.harmonics import read_anm
+    >>> np.round(degree_spectrum(read_anm(example_grain_path("ma106a-00002")), 4), 4).tolist()
+    [1.0, 0.0079, 0.1343, 0.0012, 0.0252]
+    """
     top = max(n for n, _ in coefficients) if degree is None else int(degree)
     energy = np.zeros(top + 1)
     for (n, _), a in coefficients.items():
@@ -50,8 +70,30 @@ def _directions():
 
 
 def principal_frame_log_coefficients(coefficients, degree):
-    """Expansion of ln r of the grain turned so that its principal axes of inertia (longest first) lie along
-    x, y, z about the expansion centre (which keeps the surface star-shaped about it)."""
+    """Expansion of ln r of a grain turned so that its principal axes of inertia (longest first) lie along x, y, z.
+
+    The axes are taken about the expansion centre, which keeps the surface star-shaped about it.
+
+    Parameters
+    ----------
+    coefficients : dict
+        The grain's expansion of r, {(n, m): complex}.
+    degree : int
+        Degree of the ln r expansion.
+
+    Returns
+    -------
+    dict
+        {(n, m): complex} of ln r for n <= ``degree``, negative m included.
+
+    Examples
+    --------
+    >>> from odec.examples import example_grain_path
+    >>> from odec.geometry.harmonics import read_anm
+    >>> frame = principal_frame_log_coefficients(read_anm(example_grain_path("ma106a-00002")), 4)
+    >>> len(frame), f"{frame[(0, 0)].real:.3f}"
+    (25, '-1.541')
+    """
 
     directions, theta, phi = _directions()
     r = sh_radius(coefficients, theta, phi)
@@ -127,16 +169,64 @@ class ShapeModel:
 
 
 def virtual_grains(model, count, *, seed=0):
-    """``count`` coefficient dicts drawn from a `ShapeModel` (seeded, reproducible)."""
+    """``count`` grains drawn from a `ShapeModel` (seeded, reproducible).
+
+    Parameters
+    ----------
+    model : ShapeModel
+    count : int
+    seed : int, optional
+
+    Returns
+    -------
+    list of dict
+        One expansion of r per grain, {(n, m): complex} to the model's degree.
+
+    Examples
+    --------
+    >>> from odec.examples import example_grain_names, example_grain_path
+    >>> from odec.geometry.harmonics import read_anm
+    >>> model = ShapeModel.from_coefficients([read_anm(example_grain_path(name)) for name in example_grain_names()],
+    ...                                      degree=10)
+    >>> grains = virtual_grains(model, 3, seed=1)
+    >>> len(grains), len(grains[0]), grains[0] == virtual_grains(model, 3, seed=1)[0]
+    (3, 121, True)
+    """
     n = positive_integer("number of virtual grains", count)
     rng = np.random.default_rng(seed)
     return [model.draw(rng) for _ in range(n)]
 
 
 def write_virtual_grains(grains, out_dir, *, voxels_across=64, size_mm=None, prefix="virtual"):
-    """Write each grain as ``.dat`` coefficients, an ``.stl`` mesh and an ``.npy`` voxel mask; return the paths.
+    """Write each grain as ``.dat`` coefficients, an ``.stl`` mesh and an ``.npy`` voxel mask.
 
-    ``size_mm`` rescales every grain to that equivalent diameter (the voxel size is then in mm).
+    Parameters
+    ----------
+    grains : iterable of dict
+        Expansions of r (`virtual_grains`).
+    out_dir : str or path
+        Created if missing.
+    voxels_across : int, optional
+        Voxels across the equivalent diameter of each mask.
+    size_mm : float, optional
+        Rescale every grain to that equivalent diameter (the files are then in mm).
+    prefix : str, optional
+        File names are ``PREFIX-0001.*``, ...
+
+    Returns
+    -------
+    list of path
+        The written files' common stem, one per grain.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from odec.examples import example_grain_path
+    >>> from odec.geometry.harmonics import read_anm
+    >>> stems = write_virtual_grains([read_anm(example_grain_path("ma106a-00002"))], tempfile.mkdtemp(),
+    ...                              voxels_across=24, size_mm=0.4)
+    >>> sorted(path.name for path in stems[0].parent.iterdir())
+    ['virtual-0001.dat', 'virtual-0001.npy', 'virtual-0001.stl']
     """
     import trimesh
 
