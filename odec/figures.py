@@ -14,9 +14,32 @@ _PLOTTING = threading.RLock()
 
 
 def plain_text(function):
-    """Decorate a plotting function so that no text it draws is parsed as mathtext (``$`` and ``\\`` stay).
+    r"""Decorate a plotting function so that no text it draws is parsed as mathtext (``$`` and ``\`` stay).
 
-    Plotting functions run one at a time in a process (matplotlib is not thread-safe)."""
+    Plotting functions run one at a time in a process (matplotlib is not thread-safe).
+
+    Parameters
+    ----------
+    function : callable
+
+    Returns
+    -------
+    callable
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> @plain_text
+    ... def title_of(text):
+    ...     fig, ax = plt.subplots()
+    ...     shown = ax.set_title(text).get_text()
+    ...     plt.close(fig)
+    ...     return shown
+    >>> title_of("sample $1")
+    'sample $1'
+    """
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
         import matplotlib
@@ -27,7 +50,27 @@ def plain_text(function):
 
 
 def plain_log_ticks(axis):
-    """Label a log-scaled matplotlib axis with plain numbers (``0.1``, ``1``, ``10``) instead of mathtext."""
+    """Label a log-scaled matplotlib axis with plain numbers (``0.1``, ``1``, ``10``) instead of mathtext.
+
+    Parameters
+    ----------
+    axis : matplotlib.axis.Axis
+        For example ``ax.xaxis``.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> ax.set_xscale("log")
+    >>> plain_log_ticks(ax.xaxis)
+    >>> plt.close(fig)
+    """
     from matplotlib.ticker import FuncFormatter, NullFormatter
 
     axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))

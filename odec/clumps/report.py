@@ -37,7 +37,31 @@ def _fine_union(shape, centres, radii, factor=2):
 
 
 def clump_quality(mask, result):
-    """Excess outside the grain and grain-surface-to-clump distances (voxels) of a ClumpResult."""
+    """How well a clump fits its grain: its excess volume outside the grain and its distance to the grain's surface.
+
+    Parameters
+    ----------
+    mask : ndarray of bool
+        The grain (2D or 3D).
+    result : ClumpResult
+        The clump of ``mask`` (`odec.clumps.coverage.odec_clump`).
+
+    Returns
+    -------
+    dict
+        ``excess`` (the clump's volume outside the grain, as a fraction of the grain's), ``surface_distance_mean_vox``
+        and ``surface_distance_max_vox`` (from the grain's surface voxels to the clump's surface, voxels).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from odec.clumps.coverage import odec_clump
+    >>> yy, xx = np.mgrid[:60, :90]
+    >>> grain = ((xx - 45) / 35) ** 2 + ((yy - 30) / 20) ** 2 <= 1
+    >>> quality = clump_quality(grain, odec_clump(grain, coverage=0.9))
+    >>> {key: round(value, 3) for key, value in quality.items()}
+    {'excess': 0.005, 'surface_distance_mean_vox': 0.802, 'surface_distance_max_vox': 3.208}
+    """
     union = _fine_union(mask.shape, result.centres_vox, result.radii_vox)
     fine_mask = mask
     for axis in range(mask.ndim):
@@ -59,6 +83,33 @@ def clump_report(mask, result, voxel_size_mm, *, density=2500.0):
 
     ``com_input_mm`` is the clump's centre of mass in the input's frame (origin at the centre of voxel [0, 0, 0],
     axes in array index order); the written sphere centres are relative to it.
+
+    Parameters
+    ----------
+    mask : ndarray of bool
+        The grain (2D or 3D).
+    result : ClumpResult
+        Its clump.
+    voxel_size_mm : float
+        Pixel or voxel side (mm).
+    density : float, optional
+        Solid density (kg/m3) of the mass properties.
+
+    Returns
+    -------
+    dict
+        Sphere count, coverage and its curve, stop reason, fit quality, equivalent diameter (mm), centres and radii
+        (mm and normalised), and the union's exact mass properties.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from odec.clumps.coverage import odec_clump
+    >>> yy, xx = np.mgrid[:60, :90]
+    >>> grain = ((xx - 45) / 35) ** 2 + ((yy - 30) / 20) ** 2 <= 1
+    >>> report = clump_report(grain, odec_clump(grain, coverage=0.9), 0.01)
+    >>> report["n_spheres"], report["dimension"], round(report["equivalent_diameter_mm"], 4)
+    (3, 2, 0.5287)
     """
     h = float(voxel_size_mm)
     ndim = mask.ndim
@@ -122,7 +173,33 @@ def clump_report(mask, result, voxel_size_mm, *, density=2500.0):
 
 
 def template_line(report, multisphere_name, *, seed=15485863, template_type=1):
-    """A ready ``fix particletemplate/multisphere`` line (SI, the file in mm with ``scale 0.001``)."""
+    """A ready LIGGGHTS ``fix particletemplate/multisphere`` line for a 3D clump (SI; the file in mm, ``scale 0.001``).
+
+    Parameters
+    ----------
+    report : dict
+        A 3D `clump_report`.
+    multisphere_name : str
+        The clump file the line reads.
+    seed : int, optional
+        A prime, as LIGGGHTS asks.
+    template_type : int, optional
+        Number in the fix's name (``pts1``).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skimage.morphology import ball
+    >>> from odec.clumps.coverage import odec_clump
+    >>> grain = np.pad(ball(10), 2).astype(bool)
+    >>> report = clump_report(grain, odec_clump(grain, coverage=0.9), 0.02)
+    >>> template_line(report, "grain.multisphere")[:100]
+    'fix pts1 all particletemplate/multisphere 15485863 atom_type 1 density constant 2500 nspheres 1 ntry'
+    """
     mp = report["mass_properties"]
     t = np.asarray(mp["inertia_tensor_kg_m2"])
     tensor = " ".join(f"{t[i, j]:.10g}" for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))
@@ -132,7 +209,26 @@ def template_line(report, multisphere_name, *, seed=15485863, template_type=1):
 
 
 def vtk_text(report):
-    """Legacy ASCII VTK polydata: sphere centres with a ``radius`` point array (ParaView: Glyph by radius)."""
+    """Legacy ASCII VTK polydata: sphere centres with a ``radius`` point array (ParaView: Glyph by radius).
+
+    Parameters
+    ----------
+    report : dict
+        A `clump_report`.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skimage.morphology import ball
+    >>> from odec.clumps.coverage import odec_clump
+    >>> grain = np.pad(ball(10), 2).astype(bool)
+    >>> vtk_text(clump_report(grain, odec_clump(grain, coverage=0.9), 0.02)).splitlines()[:5]
+    ['# vtk DataFile Version 3.0', 'odec clump (mm)', 'ASCII', 'DATASET POLYDATA', 'POINTS 1 double']
+    """
     centres = np.asarray(report["centres_mm"])
     if centres.shape[1] == 2:
         centres = np.c_[centres, np.zeros(len(centres))]
@@ -146,7 +242,33 @@ def vtk_text(report):
 
 
 def write_clump_files(report, mask, out_prefix):
-    """Write OUT.multisphere, OUT.json, OUT.csv, OUT.vtk and OUT.png; return their paths."""
+    """Write a clump's files: OUT.multisphere, OUT.json, OUT.csv, OUT.vtk and OUT.png.
+
+    Parameters
+    ----------
+    report : dict
+        A `clump_report`.
+    mask : ndarray of bool
+        The grain, drawn under the clump in the picture.
+    out_prefix : str or path
+        The files' common path without suffix; its folder is created.
+
+    Returns
+    -------
+    dict
+        {kind: path} for ``multisphere``, ``json``, ``csv``, ``vtk`` and ``png``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from skimage.morphology import ball
+    >>> from odec.clumps.coverage import odec_clump
+    >>> grain = np.pad(ball(10), 2).astype(bool)
+    >>> report = clump_report(grain, odec_clump(grain, coverage=0.9), 0.02)
+    >>> sorted(write_clump_files(report, grain, pathlib.Path(tempfile.mkdtemp()) / "grain"))
+    ['csv', 'json', 'multisphere', 'png', 'vtk']
+    """
     out = Path(out_prefix)
     out.parent.mkdir(parents=True, exist_ok=True)
     centres = np.asarray(report["centres_mm"])
@@ -214,8 +336,31 @@ def _plot(report, mask, path):
 
 @plain_text
 def plot_spheres(centres, radii, path, *, views=((1, 2), (0, 2), (0, 1)), title="", dpi=80):
-    """A clump's spheres (discs) as filled circles seen along each axis pair of ``views`` (a 2D clump: one view of
-    its plane); PNG at ``path``."""
+    """A clump's spheres (discs) as filled circles seen along each axis pair of ``views``; a PNG.
+
+    Parameters
+    ----------
+    centres : (n, 2) or (n, 3) ndarray
+    radii : (n,) ndarray
+        In one length unit.
+    path : str or path
+    views : tuple of axis pairs, optional
+        One panel per pair; a 2D clump gets one view of its plane.
+    title : str, optional
+    dpi : int, optional
+
+    Returns
+    -------
+    path
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "clump.png"
+    >>> plot_spheres(np.array([[0.0, 0, 0], [0.3, 0, 0]]), np.array([0.5, 0.4]), path, dpi=30) == path
+    True
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -33,8 +33,27 @@ class DescribedSample:
 
 
 def check_voxel_size(path, voxel_size_mm, *, kind="voxel size"):
-    """The pixel/voxel size (mm) given for ``path``: None when not given, else a finite number > 0, whatever the
-    input kind (a coefficient file or mesh that does not use it still refuses 0, -1 or NaN)."""
+    """The pixel or voxel size (mm) given for ``path``: None when not given, else a finite number > 0.
+
+    Whatever the input kind: a coefficient file or mesh that does not use it still refuses 0, -1 or NaN.
+
+    Parameters
+    ----------
+    path : str or path
+        The input it belongs to, for the message.
+    voxel_size_mm : float, str or None
+    kind : str, optional
+        ``"voxel size"`` or ``"pixel size"``, for the message.
+
+    Returns
+    -------
+    float or None
+
+    Raises
+    ------
+    InputError
+        Naming ``path`` and the command-line option.
+    """
     if voxel_size_mm is None:
         return None
     try:
@@ -44,14 +63,48 @@ def check_voxel_size(path, voxel_size_mm, *, kind="voxel size"):
 
 
 def check_slice_folder(path):
-    """A folder given as a CT stack must hold slices; said before anything else is asked of it."""
+    """Refuse a folder given as a CT stack that holds no slices, before anything else is asked of it.
+
+    Parameters
+    ----------
+    path : path
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InputError
+        Naming the folder.
+    """
     path = Path(path)
     if path.is_dir() and not any(p.suffix.lower() in (".tif", ".tiff", ".png") for p in path.iterdir()):
         raise InputError(f"folder {str(path)!r} holds no .tif/.tiff/.png slices, so it is no CT stack")
 
 
 def load_2d_grains(path, pixel_size_mm, **segment_options):
-    """(SegmentedImage, grey image or None) for an image file or a 2D ``.npy`` mask of one or many grains."""
+    """The grains of an image file or a 2D ``.npy`` mask of one or many grains.
+
+    Parameters
+    ----------
+    path : str or path
+    pixel_size_mm : float
+        Pixel side (mm).
+    **segment_options
+        Passed to `odec.grains.grain2d.segment_grains` (images only).
+
+    Returns
+    -------
+    segmented : SegmentedImage
+    image : ndarray or None
+        The grey image (or the mask as floats), for pictures.
+
+    Raises
+    ------
+    InputError
+        Naming the file: missing, unreadable, an unknown format, or a ``.npy`` that is not 2D.
+    """
 
     path = Path(path)
     pixel_size_mm = check_voxel_size(path, pixel_size_mm, kind="pixel size")
@@ -92,10 +145,34 @@ def _write_skipped(out, skipped, size_column, bbox_column):
 
 
 def describe_files(paths, pixel_size_mm, out_dir, *, spectrum=False, progress=None, **segment_options):
-    """Segment and describe every grain of ``paths`` and write the tables and pictures into ``out_dir``.
+    """Segment and describe every 2D grain of ``paths`` and write the tables and pictures into ``out_dir``.
 
     Every file is read and segmented before anything is written, so a bad file stops the run with nothing
-    half-done. Raises InputError when no grain is found at all.
+    half-done.
+
+    Parameters
+    ----------
+    paths : list of str or path
+        Images or 2D ``.npy`` masks (`load_2d_grains`).
+    pixel_size_mm : float
+        Pixel side (mm) of every input.
+    out_dir : str or path
+    spectrum : bool, optional
+        Also write the mean Fourier spectrum's plot.
+    progress : callable, optional
+        Called with a message per grain.
+    **segment_options
+        Passed to `odec.grains.grain2d.segment_grains`.
+
+    Returns
+    -------
+    DescribedSample
+        The descriptors table (one row per grain), the Fourier spectra, the skipped regions and the written paths.
+
+    Raises
+    ------
+    InputError
+        When no file is given, a file is refused, or no grain is found at all.
     """
     import pandas as pd
 
@@ -138,7 +215,27 @@ HARMONIC_SUFFIXES = (".dat", ".anm")
 
 
 def input_dimension(path):
-    """2 or 3: what a grain file holds (a folder is a CT stack of slices; a TIFF may be either)."""
+    """2 or 3: what a grain file holds (a folder is a CT stack of slices; a TIFF may be either).
+
+    Parameters
+    ----------
+    path : str or path
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    InputError
+        For a missing or unreadable file, or an unknown format.
+
+    Examples
+    --------
+    >>> from odec.examples import example_grain_path
+    >>> input_dimension(example_grain_path("ma106a-00002"))
+    3
+    """
     path = Path(path)
     suffix = path.suffix.lower()
     if path.is_dir() or suffix in MESH_SUFFIXES + HARMONIC_SUFFIXES:
@@ -171,7 +268,41 @@ def input_dimension(path):
 
 def load_3d_grains(path, voxel_size_mm=None, *, voxels_across=100, size_mm=None, repair=False, units_mm=1.0,
                    **segment_options):
-    """(list of Grain3D, list of skipped regions) from a CT stack, a 3D ``.npy``, a mesh or a coefficient file."""
+    """The grains of a CT stack, a 3D ``.npy``, a mesh or a coefficient file.
+
+    Parameters
+    ----------
+    path : str or path
+    voxel_size_mm : float, optional
+        Voxel side (mm): needed by CT stacks and ``.npy`` volumes; a mesh's voxelisation step otherwise.
+    voxels_across : int, optional
+        Voxels across the equivalent diameter of a mesh or coefficient grain.
+    size_mm : float, optional
+        Rescale a coefficient grain to this equivalent diameter (mm).
+    repair : bool, optional
+        Let trimesh repair a mesh.
+    units_mm : float, optional
+        Millimetres per mesh unit.
+    **segment_options
+        Passed to `odec.grains.grain3d.segment_volume`.
+
+    Returns
+    -------
+    grains : list of Grain3D
+    skipped : list of SkippedGrain
+
+    Raises
+    ------
+    InputError
+        Naming the file: as its loader does, or a voxel volume without a voxel size.
+
+    Examples
+    --------
+    >>> from odec.examples import example_grain_path
+    >>> grains, skipped = load_3d_grains(example_grain_path("ma106a-00002"), voxels_across=24)
+    >>> len(grains), skipped
+    (1, [])
+    """
 
     path = Path(path)
     suffix = path.suffix.lower()
@@ -195,9 +326,34 @@ def load_3d_grains(path, voxel_size_mm=None, *, voxels_across=100, size_mm=None,
 
 
 def describe_files_3d(paths, voxel_size_mm, out_dir, *, sh_degree=None, progress=None, load_options=None):
-    """Describe every 3D grain of ``paths`` into ``out_dir``: ``descriptors.csv`` (COLUMNS_3D), ``views.csv``
-    (the 2D descriptors of each grain's three principal views), ``sh_spectra.csv`` (degree energies) and
-    ``skipped.csv``. Everything is loaded before anything is written."""
+    """Describe every 3D grain of ``paths`` into ``out_dir``.
+
+    Writes ``descriptors.csv`` (`COLUMNS_3D`), ``views.csv`` (the 2D descriptors of each grain's three principal
+    views), ``sh_spectra.csv`` (degree energies) and ``skipped.csv``. Everything is loaded before anything is
+    written.
+
+    Parameters
+    ----------
+    paths : list of str or path
+        CT stacks, 3D ``.npy`` masks, meshes or coefficient files (`load_3d_grains`).
+    voxel_size_mm : float or None
+        Voxel side (mm); needed by voxel inputs.
+    out_dir : str or path
+    sh_degree : int, optional
+        Degree of the spherical-harmonic fit.
+    progress : callable, optional
+    load_options : dict, optional
+        Passed to `load_3d_grains`.
+
+    Returns
+    -------
+    DescribedSample
+
+    Raises
+    ------
+    InputError
+        When no file is given, a file is refused, or no grain is found at all.
+    """
     import pandas as pd
 
     paths = [Path(p) for p in paths]

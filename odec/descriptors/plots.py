@@ -17,7 +17,20 @@ from .shape3d import surface_mesh
 
 @plain_text
 def plot_labelled_grains(image, segmented, path):
-    """The source image with each kept grain outlined and numbered, skipped regions hatched in grey."""
+    """The source image with each kept grain outlined and numbered, skipped regions hatched in grey; a PNG.
+
+    Parameters
+    ----------
+    image : (rows, cols) ndarray
+        The grey image.
+    segmented : SegmentedImage
+        Its segmentation.
+    path : str or path
+
+    Returns
+    -------
+    path
+    """
     fig, ax = plt.subplots(figsize=(7, 7 * image.shape[0] / max(image.shape[1], 1)))
     ax.imshow(image, cmap="gray")
     if segmented.grains:
@@ -37,8 +50,22 @@ def plot_labelled_grains(image, segmented, path):
 
 @plain_text
 def plot_mean_spectrum(spectra, path, *, harmonics=24, label=""):
-    """Mean normalised amplitude of harmonics 1 .. ``harmonics`` (bars, with the standard deviation) and, on
-    log-log axes, all 128 with the texture line's range marked."""
+    """Mean normalised Fourier amplitude of harmonics 1 .. ``harmonics`` (bars, with the standard deviation) and, on
+    log-log axes, all 128 with the texture line's range marked; a PNG.
+
+    Parameters
+    ----------
+    spectra : (grains, 128) ndarray
+        Normalised amplitudes (`odec.descriptors.fourier`).
+    path : str or path
+    harmonics : int, optional
+    label : str, optional
+        The sample's name, for the title.
+
+    Returns
+    -------
+    path
+    """
     spectra = np.asarray(spectra, dtype=float)
     mean, std = spectra.mean(axis=0), spectra.std(axis=0)
     n = np.arange(1, spectra.shape[1] + 1)
@@ -58,7 +85,18 @@ def plot_mean_spectrum(spectra, path, *, harmonics=24, label=""):
 
 @plain_text
 def plot_sample_size(study, path):
-    """Error, change of error per grain and error as percent of the mean against sample size (figures 5.2-5.4)."""
+    """Error, change of error per grain and error as percent of the mean against sample size (figures 5.2-5.4).
+
+    Parameters
+    ----------
+    study : SampleSizeStudy
+        `odec.stats.sample_size_study`.
+    path : str or path
+
+    Returns
+    -------
+    path
+    """
     curve = study.curve
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     panels = (("error", "margin of error E", study.thresholds["error"], study.by_error),
@@ -99,8 +137,22 @@ def _draw_mesh(ax, vertices, faces, colour, title):
 
 @plain_text
 def render_grain(description, grain, path, *, reconstruction=True):
-    """PNG of a described 3D grain: its surface (marching cubes) and, when it is star-shaped, its spherical-harmonic
-    reconstruction, side by side, both in mm."""
+    """PNG of a described 3D grain: its surface (marching cubes) and, when star-shaped, its spherical-harmonic
+    reconstruction, side by side, both in mm.
+
+    Parameters
+    ----------
+    description : dict
+        The grain's descriptors (`odec.descriptors.describe3d.describe_grain3d`).
+    grain : Grain3D
+    path : str or path
+    reconstruction : bool, optional
+        Draw the reconstruction too.
+
+    Returns
+    -------
+    path
+    """
 
     h = grain.voxel_size_mm
     vertices, faces = surface_mesh(grain.mask, step=max(1, int(np.ceil(max(grain.mask.shape) / 70))))
