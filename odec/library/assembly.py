@@ -33,12 +33,39 @@ class Assembly:
 
 
 def slug(text):
-    """A lower-case name safe in paths and LIGGGHTS comments."""
+    """A lower-case name safe in paths and LIGGGHTS comments: runs of other characters become one hyphen.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    str
+        ``"sample"`` when nothing is left.
+
+    Examples
+    --------
+    >>> slug("Daytona Beach (FL)")
+    'daytona-beach-fl'
+    """
     return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "sample"
 
 
 def grain_shape(row, name):
-    """A library clump row -> a normalised `odec.shear.setup.GrainShape`."""
+    """A library clump row as a normalised grain shape (unit equivalent diameter, centre of mass at the origin).
+
+    Parameters
+    ----------
+    row : dict
+        A clump row of the library (``spheres``, ``inertia_unit``, ``volume_unit``, ``dimension``, ...).
+    name : str
+        The shape's name in run folders and tables.
+
+    Returns
+    -------
+    GrainShape
+    """
 
     spheres = row["spheres"]
     return GrainShape(name, spheres[:, :3].copy(), spheres[:, 3].copy(), row["inertia_unit"], False,
@@ -47,7 +74,24 @@ def grain_shape(row, name):
 
 
 def size_shape_of(library, sample_id, dimension):
-    """("relationship" | "no relationship" | "no relationship (assumed)", note) for a sample's grains."""
+    """Whether a sample's grains show a size-shape relationship, and why that verdict.
+
+    Fewer than `MIN_GRAINS_FOR_VERDICT` described grains give "no relationship (assumed)", as the dissertation found
+    for its six sands (chapter 5.3, table 5.5); otherwise the regressions of `odec.stats` decide.
+
+    Parameters
+    ----------
+    library : ShapeLibrary
+    sample_id : int
+    dimension : {2, 3}
+
+    Returns
+    -------
+    verdict : str
+        ``"relationship"``, ``"no relationship"`` or ``"no relationship (assumed)"``.
+    note : str
+        One sentence on the grains and descriptors behind the verdict.
+    """
 
     sets = library.descriptor_sets(sample_id, dimension=dimension)
     table = library.descriptor_table(sample_id, sets[0]) if sets else None
@@ -68,9 +112,43 @@ def size_shape_of(library, sample_id, dimension):
 
 
 def draw_assembly(library, sample, n_classes, *, dimension=3, shapes=8, seed=1, coverage=None):
-    """Choose up to ``shapes`` clumps of ``sample`` for a gradation of ``n_classes`` size classes (seeded).
+    """The grain shapes of a DEM sample of a library ``sample``: up to ``shapes`` clumps, seeded.
 
-    Returns an `Assembly`. ``coverage`` keeps only clumps made for that coverage target.
+    Without a size-shape relationship every size class draws from all clumps; with one, the clumps are sorted by
+    size and each class draws from its own size range.
+
+    Parameters
+    ----------
+    library : ShapeLibrary
+    sample : str
+        The sample's name (or an alias the tables use).
+    n_classes : int
+        Size classes of the test's gradation.
+    dimension : {2, 3}, optional
+    shapes : int, optional
+        At most this many different clumps.
+    seed : int, optional
+    coverage : float, optional
+        Keep only clumps made for this coverage target.
+
+    Returns
+    -------
+    Assembly
+        The shape (one clump) or mixture, the clumps' ids, the size-shape verdict and a note.
+
+    Raises
+    ------
+    InputError
+        When the sample has no clump of that dimension (and coverage), or too few sized clumps for a relationship.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from odec.library.store import open_library
+    >>> library = open_library(pathlib.Path(tempfile.mkdtemp()) / "library.sqlite", write=True)
+    >>> assembly = draw_assembly(library, "Daytona Beach", 5)
+    >>> assembly.shape.name, len(assembly.shape.radii), assembly.size_shape
+    ('daytona-beach-3d-c2', 39, 'no relationship (assumed)')
     """
 
     sample_row = library.sample(sample)

@@ -142,19 +142,55 @@ _TABLE_7_4 = (
 HARMONIC_NAMES = ("circularity_h1", "elongation_h2", "triangularity_h3", "squareness_h4")
 
 def canonical_name(name):
-    """The table 3.1 name for any name the tables use; other names are returned unchanged."""
+    """The table 3.1 name for any name the tables use; other names are returned unchanged.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> canonical_name("Daytona"), canonical_name("my sand")
+    ('Daytona Beach', 'my sand')
+    """
     return ALIASES.get(name, name)
 
 
 def builtin_samples():
-    """Every sand of table 3.1 as a `BuiltinSample`."""
+    """Every sand of table 3.1 as a `BuiltinSample`.
+
+    Returns
+    -------
+    list of BuiltinSample
+
+    Examples
+    --------
+    >>> samples = builtin_samples()
+    >>> len(samples), samples[0].name, samples[0].d50_mm, samples[0].source
+    (26, 'US-Silica, #1 Dry', 0.27, 'table 3.1')
+    """
     return [BuiltinSample(name, location, _ORIGIN.get(name, "beach" if "Beach" in name else "not stated"),
                           d50, d10, cu, "table 3.1")
             for name, d50, d10, cu, location in _TABLE_3_1]
 
 
 def builtin_facts():
-    """Every other number tables 5.2, 5.3, 5.4 and 7.4 print about a sample, as `SampleFact` rows."""
+    """Every other number tables 5.2, 5.3, 5.4 and 7.4 print about a sample, as `SampleFact` rows.
+
+    Returns
+    -------
+    list of SampleFact
+
+    Examples
+    --------
+    >>> facts = builtin_facts()
+    >>> len(facts), facts[0]
+    (180, SampleFact(sample='Hostun', quantity='sample_size', value=110.0, source='table 5.2'))
+    """
     facts = []
     for name, size in _TABLE_5_2:
         facts.append(SampleFact(canonical_name(name), "sample_size", float(size), "table 5.2"))

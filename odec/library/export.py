@@ -18,9 +18,21 @@ TABLES = ("samples", "facts", "grains", "descriptors_2d", "descriptors_3d", "clu
 
 
 def library_tables(library, sample=None):
-    """{table name: DataFrame} for every sample, or for one: samples, facts (one number per table that prints it),
-    grains (without masks), descriptors per dimension (one row per grain), clumps and their spheres (normalised to
-    equivalent diameter 1, centre of mass at the origin)."""
+    """The library as tables, for every sample or for one.
+
+    Parameters
+    ----------
+    library : ShapeLibrary
+    sample : str, optional
+        One sample's name; every sample when omitted.
+
+    Returns
+    -------
+    dict of str to DataFrame
+        ``samples``, ``facts`` (one number per table that prints it), ``grains`` (without masks), descriptors per
+        dimension (one row per grain), ``clumps`` and their ``spheres`` (normalised to equivalent diameter 1, centre
+        of mass at the origin).
+    """
     import pandas as pd
 
     rows = library.samples()
@@ -62,7 +74,32 @@ def library_tables(library, sample=None):
 
 
 def write_tables(tables, out_dir, *, fmt="csv"):
-    """Write ``tables`` into ``out_dir``: ``NAME.csv`` each, or ``library.xlsx`` (one sheet each). Returns paths."""
+    """Write ``tables`` into ``out_dir``: ``NAME.csv`` each, or ``library.xlsx`` with one sheet each.
+
+    Parameters
+    ----------
+    tables : dict of str to DataFrame
+    out_dir : str or path
+        Created if missing.
+    fmt : {"csv", "xlsx"}, optional
+        Excel needs openpyxl (``pip install 'odec[excel]'``).
+
+    Returns
+    -------
+    list of path
+
+    Raises
+    ------
+    InputError
+        For another format, or xlsx without openpyxl.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import pandas as pd
+    >>> [path.name for path in write_tables({"samples": pd.DataFrame({"name": ["a"]})}, tempfile.mkdtemp())]
+    ['samples.csv']
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if fmt == "csv":
@@ -91,7 +128,37 @@ def write_tables(tables, out_dir, *, fmt="csv"):
 
 
 def clump_by_index(library, sample, dimension, index):
-    """The ``index``-th (from 1) ``dimension``-D clump of ``sample``: built-in ones first, in table order."""
+    """The ``index``-th (from 1) ``dimension``-D clump of ``sample``: built-in ones first, in table order.
+
+    Parameters
+    ----------
+    library : ShapeLibrary
+    sample : str
+    dimension : {2, 3}
+    index : int
+
+    Returns
+    -------
+    sample_row : dict
+    clump : dict
+        The clump row (spheres normalised to equivalent diameter 1).
+
+    Raises
+    ------
+    InputError
+        When the sample has no such clump.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from odec.library.store import open_library
+    >>> library = open_library(pathlib.Path(tempfile.mkdtemp()) / "library.sqlite", write=True)
+    >>> sample, clump = clump_by_index(library, "Daytona Beach", 3, 1)
+    >>> clump["n_spheres"], clump["source"]
+    (39, 'Das, table 7.8, particle 1')
+    >>> multisphere_text(sample, clump).splitlines()[1]
+    '0.1720709405 0.1074932135 0.1395915435 0.292656439'
+    """
     row = library.sample(sample)
     rows = library.clumps(row["id"], dimension=dimension)
     if not rows:
@@ -103,7 +170,19 @@ def clump_by_index(library, sample, dimension, index):
 
 
 def multisphere_text(sample_row, clump):
-    """A clump as a LIGGGHTS multisphere file: ``x y z r`` rows, normalised to equivalent diameter 1."""
+    """A clump as a LIGGGHTS multisphere file: ``x y z r`` rows, normalised to equivalent diameter 1.
+
+    Parameters
+    ----------
+    sample_row : dict
+    clump : dict
+        A clump row (`clump_by_index`).
+
+    Returns
+    -------
+    str
+        A comment line naming the sample, the clump and its source, then one sphere per line (discs: ``x y 0 r``).
+    """
     word = "discs (x y 0 r)" if clump["dimension"] == 2 else "spheres"
     comment = (f"odec shape library: {sample_row['name']}, {clump['dimension']}D clump (library id {clump['id']}), {word}; "
                f"{clump['source']}; normalised to equivalent diameter 1, centre of mass at origin; use with "

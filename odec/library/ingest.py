@@ -58,7 +58,30 @@ class AddReport:
 
 
 def source_sha256(path):
-    """sha256 of a file's bytes, or of a folder's files (names and bytes, sorted by name)."""
+    """sha256 of a file's bytes, or of a folder's files (names and bytes, sorted by name).
+
+    Parameters
+    ----------
+    path : str or path
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+
+    Raises
+    ------
+    InputError
+        For a missing or unreadable path.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "grain.dat"
+    >>> _ = path.write_bytes(b"")
+    >>> source_sha256(path)
+    'e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855'
+    """
     path = Path(path)
     digest = hashlib.sha256()
     if path.is_dir():
@@ -120,7 +143,24 @@ class AddSettings:
 
 
 def load_file(path, settings):
-    """(dimension, [Grain2D or Grain3D], skipped regions) for one grain file, through the grain loaders."""
+    """One grain file through the grain loaders.
+
+    Parameters
+    ----------
+    path : str or path
+    settings : AddSettings
+
+    Returns
+    -------
+    dimension : int
+    grains : list of Grain2D or Grain3D
+    skipped : list of SkippedGrain
+
+    Raises
+    ------
+    InputError
+        Naming the file, as its loader does, or a 2D image without a pixel size.
+    """
 
     path = Path(path)
     dimension = input_dimension(path)
@@ -142,7 +182,25 @@ def load_file(path, settings):
 
 
 def equivalent_diameter_mm(grain, dimension):
-    """Diameter (mm) of the circle (2D) or sphere (3D) of the grain's area or volume."""
+    """Diameter (mm) of the circle (2D) or sphere (3D) of the grain's area or volume.
+
+    Parameters
+    ----------
+    grain : Grain2D or Grain3D
+    dimension : {2, 3}
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from skimage.morphology import ball
+    >>> from odec.grains.grain3d import grain_from_voxels
+    >>> f"{equivalent_diameter_mm(grain_from_voxels(np.pad(ball(8), 2), 0.02), 3):.4f}"
+    '0.3182'
+    """
     n = int(grain.mask.sum())
     if dimension == 2:
         return 2.0 * math.sqrt(n * grain.pixel_size_mm ** 2 / math.pi)
@@ -150,10 +208,22 @@ def equivalent_diameter_mm(grain, dimension):
 
 
 def analyse_grain(grain, dimension, settings):
-    """(descriptors dict, clump row) of one grain: every descriptor of its dimension and an ODEC clump.
+    """Every descriptor of a grain's dimension and an ODEC clump of it.
 
     The clump is normalised the way the shear test uses it: unit equivalent diameter of the union (area-equivalent
     in 2D), centre of mass at the origin, with the union's exact inertia per unit density.
+
+    Parameters
+    ----------
+    grain : Grain2D or Grain3D
+    dimension : {2, 3}
+    settings : AddSettings
+
+    Returns
+    -------
+    descriptors : dict
+    clump : dict
+        A clump row (`odec.library.seed.clump_row`).
     """
 
     h = grain.pixel_size_mm if dimension == 2 else grain.voxel_size_mm
@@ -176,10 +246,38 @@ def analyse_grain(grain, dimension, settings):
 
 
 def add_files(library, sample, paths, settings=None, *, workers=1, progress=None, create_sample=None):
-    """Add the grains of ``paths`` to ``sample``; returns an `AddReport`.
+    """Add the grains of ``paths`` to ``sample``: each file's grains, their descriptors and an ODEC clump each.
 
-    ``create_sample``: a dict of sample fields (location, d50_mm, ...) to create the sample if it does not exist;
-    without it an unknown sample is an error. ``progress(done, total, message)`` is called as grains finish.
+    Every file is loaded before anything is stored. A grain already complete in the library is left unchanged;
+    the others are described and clumped, and each is stored in its own transaction; a grain whose analysis
+    fails is listed in ``failed`` and not stored.
+
+    Parameters
+    ----------
+    library : ShapeLibrary
+        Opened for writing.
+    sample : str
+    paths : list of str or path
+        Grain files (images, CT stacks, ``.npy`` masks, meshes, coefficient files).
+    settings : AddSettings, optional
+        How grains are loaded, described and clumped.
+    workers : int, optional
+        Processes that describe and clump grains.
+    progress : callable, optional
+        ``progress(done, total, message)``, called as grains finish.
+    create_sample : dict, optional
+        Sample fields (location, d50_mm, ...) to create the sample if it does not exist; without it an unknown
+        sample is an error.
+
+    Returns
+    -------
+    AddReport
+        Grains added, unchanged and failed, and the regions skipped in segmentation.
+
+    Raises
+    ------
+    InputError
+        For no files, a duplicate file, a file that is already another sample's, or a file without grains.
     """
     settings = settings or AddSettings()
     workers = positive_integer("workers", workers)
@@ -273,4 +371,15 @@ def add_files(library, sample, paths, settings=None, *, workers=1, progress=None
 
 
 def print_progress(done, total, message):
+    """Print ``[done/total] message`` on one line to standard error (the CLI's progress of ``library add``).
+
+    Parameters
+    ----------
+    done, total : int
+    message : str
+
+    Returns
+    -------
+    None
+    """
     print(f"  [{done}/{total}] {message}", file=sys.stderr, flush=True)

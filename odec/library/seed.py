@@ -10,7 +10,37 @@ from ..clumps.shapes import GrainShape
 
 def clump_row(shape, *, sample, method, settings, settings_sha256, coverage_target, coverage_achieved, source,
               equivalent_diameter_mm=None):
-    """A clump as the library stores it, from a normalised `odec.shear.setup.GrainShape`."""
+    """A clump as the library stores it, from a normalised grain shape.
+
+    Parameters
+    ----------
+    shape : GrainShape
+        Unit equivalent diameter, centre of mass at the origin.
+    sample : str
+    method : str
+        How the clump was made (``"odec"``, ``"printed ODEC (Das)"``, ...).
+    settings : dict
+        The clumping settings.
+    settings_sha256 : str
+        `odec.library.store.settings_hash` of them.
+    coverage_target, coverage_achieved : float or None
+    source : str
+        Where it came from (a file, a table).
+    equivalent_diameter_mm : float, optional
+        The real grain's size.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> row = clump_row(GrainShape.sphere(), sample="spheres", method="sphere", settings={}, settings_sha256="",
+    ...                 coverage_target=None, coverage_achieved=None, source="odec")
+    >>> row["dimension"], row["spheres"]
+    (3, [[0.0, 0.0, 0.0, 0.5]])
+    """
     spheres = [[float(x), float(y), float(z), float(r)] for (x, y, z), r in zip(shape.centres, shape.radii)]
     return {"sample": sample, "dimension": shape.dimension, "method": method, "settings": settings,
             "settings_sha256": settings_sha256, "coverage_target": coverage_target,

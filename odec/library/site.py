@@ -62,6 +62,22 @@ def _fmt(value, digits=4):
 
 
 def page_name(sample_row):
+    """The file stem of a sample's page in the static site: ``sample-ID-SLUG``.
+
+    Parameters
+    ----------
+    sample_row : dict
+        With ``id`` and ``name``.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> page_name({"id": 3, "name": "Daytona Beach"})
+    'sample-3-daytona-beach'
+    """
     return f"sample-{sample_row['id']}-{slug(sample_row['name'])}"
 
 
@@ -142,7 +158,22 @@ def _clump_picture(clump, path):
 
 
 def write_site(library, out_dir, *, progress=None):
-    """Write the static site of every sample into ``out_dir`` (a folder it owns: replaced as a whole)."""
+    """Write the static site of every sample into ``out_dir``: an index and one page per sample, with pictures.
+
+    ``out_dir`` is a folder the site owns: it is built beside it and replaces it as a whole.
+
+    Parameters
+    ----------
+    library : ShapeLibrary
+    out_dir : str or path
+    progress : callable, optional
+        Called with a message per sample.
+
+    Returns
+    -------
+    path
+        ``out_dir``.
+    """
     out = Path(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))

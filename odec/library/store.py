@@ -132,7 +132,30 @@ _FORBIDDEN_NAME_CHARACTERS = set('/\\"\'`')
 
 
 def check_sample_name(name):
-    """Return a sample name that is safe as a file name, a web page and a LIGGGHTS comment, or raise InputError."""
+    """A sample name that is safe as a file name, a web page and a LIGGGHTS comment.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        For a name with path separators or quotes, leading or trailing spaces, or more than 80 characters.
+
+    Examples
+    --------
+    >>> check_sample_name("Daytona Beach")
+    'Daytona Beach'
+    >>> check_sample_name("a/b")
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: sample name 'a/b' holds /: names may not hold path separators or quotes
+    """
     text = no_control_characters("sample name", name)
     bad = sorted(_FORBIDDEN_NAME_CHARACTERS & set(text))
     if bad:
@@ -143,7 +166,22 @@ def check_sample_name(name):
 
 
 def default_library_path():
-    """``$ODEC_LIBRARY``, else ``$XDG_DATA_HOME/odec/library.sqlite`` (``~/.local/share/odec/library.sqlite``)."""
+    """Where the library lives: ``$ODEC_LIBRARY``, else ``$XDG_DATA_HOME/odec/library.sqlite``.
+
+    ``$XDG_DATA_HOME`` defaults to ``~/.local/share``.
+
+    Returns
+    -------
+    path
+
+    Examples
+    --------
+    >>> import os
+    >>> os.environ["ODEC_LIBRARY"] = "/tmp/my-library.sqlite"
+    >>> str(default_library_path())
+    '/tmp/my-library.sqlite'
+    >>> del os.environ["ODEC_LIBRARY"]
+    """
     if os.environ.get("ODEC_LIBRARY"):
         return Path(os.environ["ODEC_LIBRARY"])
     base = Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
@@ -151,11 +189,42 @@ def default_library_path():
 
 
 def now():
+    """The time now, UTC, to the second, in ISO 8601 (the library's time stamps).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> now().endswith("+00:00")
+    True
+    """
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
 def encode_mask(mask):
-    """(shape JSON, zlib-compressed packed bits, sha256 of shape + bits) of a boolean array."""
+    """A boolean array as stored in the library: its shape, its packed bits compressed, and a checksum.
+
+    Parameters
+    ----------
+    mask : ndarray of bool
+
+    Returns
+    -------
+    shape_json : str
+    blob : bytes
+        zlib-compressed packed bits.
+    sha256 : str
+        Of the shape and the bits.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> shape, blob, digest = encode_mask(np.eye(3, dtype=bool))
+    >>> shape, len(digest)
+    ('[3, 3]', 64)
+    """
     mask = np.ascontiguousarray(mask, dtype=bool)
     packed = np.packbits(mask, axis=None).tobytes()
     shape = json.dumps(list(mask.shape))
@@ -164,13 +233,47 @@ def encode_mask(mask):
 
 
 def decode_mask(shape_json, blob):
+    """The boolean array that `encode_mask` stored.
+
+    Parameters
+    ----------
+    shape_json : str
+        The array's shape as JSON.
+    blob : bytes
+        The zlib-compressed packed bits.
+
+    Returns
+    -------
+    ndarray of bool
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> shape, blob, _ = encode_mask(np.eye(3, dtype=bool))
+    >>> decode_mask(shape, blob).astype(int).tolist()
+    [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    """
     shape = tuple(json.loads(shape_json))
     bits = np.unpackbits(np.frombuffer(zlib.decompress(blob), dtype=np.uint8), count=int(np.prod(shape)))
     return bits.astype(bool).reshape(shape)
 
 
 def json_values(values):
-    """A dict of numbers/strings as JSON, NaN and infinities stored as null."""
+    """A dict of numbers and strings as JSON with sorted keys, NaN and infinities stored as null.
+
+    Parameters
+    ----------
+    values : dict
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> json_values({"b": float("nan"), "a": 1.5})
+    '{"a": 1.5, "b": null}'
+    """
     clean = {}
     for key, value in values.items():
         if isinstance(value, (np.floating, float)):
@@ -186,7 +289,24 @@ def json_values(values):
 
 
 def settings_hash(settings):
-    """sha256 of a settings dict, floats written canonically (repr of float), keys sorted."""
+    """sha256 of a settings dict, floats written canonically (repr of float), keys sorted.
+
+    The same settings hash alike whatever the order of their keys.
+
+    Parameters
+    ----------
+    settings : dict
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+
+    Examples
+    --------
+    >>> settings_hash({"coverage": 0.95, "method": "greedy"}) == settings_hash({"method": "greedy", "coverage": 0.95})
+    True
+    """
     def canonical(value):
         if isinstance(value, (float, np.floating)):
             return repr(float(value))
@@ -547,10 +667,32 @@ def _statements(script):
 
 
 def open_library(path, *, write):
-    """Open the library at ``path`` (default: `odec.library.store.default_library_path`).
+    """Open the library at ``path`` (default: `default_library_path`).
 
     Reading never needs write access: an existing file is opened read-only; a missing one is created with the
     built-in data when its folder is writable, and otherwise the built-in data is served from memory.
+
+    Parameters
+    ----------
+    path : str or path, optional
+    write : bool
+        Open for writing (creating the file and its folder when missing).
+
+    Returns
+    -------
+    ShapeLibrary
+
+    Raises
+    ------
+    InputError
+        For a file that is not an odec shape library.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> library = open_library(pathlib.Path(tempfile.mkdtemp()) / "library.sqlite", write=True)
+    >>> library.sample("Daytona Beach")["d50_mm"], library.sample("Daytona Beach")["source"]
+    (0.13, 'table 3.1')
     """
     target = Path(path) if path else default_library_path()
     if write:
