@@ -226,6 +226,18 @@ def liggghts_environment():
 
     Debian's LIGGGHTS is linked with Open MPI, which, seeing a SLURM step, believes srun launched it directly and
     aborts (it was not built with SLURM's PMI). odec runs it as a serial singleton, so those variables are dropped.
+
+    Returns
+    -------
+    dict of str to str
+
+    Examples
+    --------
+    >>> import os
+    >>> os.environ["SLURM_STEP_ID"] = "0"
+    >>> "SLURM_STEP_ID" in liggghts_environment()
+    False
+    >>> del os.environ["SLURM_STEP_ID"]
     """
     env = {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "PMI_", "PMIX_", "OMPI_"))}
     env.update(OMPI_MCA_plm_rsh_agent="", PYTHONUNBUFFERED="1")
@@ -238,7 +250,13 @@ _RUNNING_LOCK = threading.Lock()
 
 
 def interrupt_all_runs():
-    """Stop every LIGGGHTS run in progress (e.g. on Ctrl-C); each of them then fails as "interrupted"."""
+    """Stop every LIGGGHTS run in progress in this process (e.g. on Ctrl-C); each of them then fails as "interrupted".
+
+    Returns
+    -------
+    int
+        How many runs were stopped.
+    """
     with _RUNNING_LOCK:
         procs = list(_RUNNING.values())
         _INTERRUPTED.update(p.pid for p in procs)
@@ -260,11 +278,29 @@ def _terminate(proc):
 
 
 def judge_run(run_dir, *, returncode, killed_by=None, screen=None):
-    """Decide from what a run left whether it succeeded; return the sentinel's ``key=value`` fields.
+    """Decide from what a run left whether it succeeded.
 
-    ``screen`` is the run's ``screen.txt`` already parsed (`odec.liggghts.markers.ScreenRecord`), when the caller
-    has it; otherwise it is read here. Raises LiggghtsRunError quoting the first ``ERROR:`` line, or saying
-    "interrupted", "timed out", "exit status N", "no sentinel" or "N particles lost".
+    Parameters
+    ----------
+    run_dir : path
+        The run's folder (``screen.txt`` and LIGGGHTS' restart files).
+    returncode : int
+        LIGGGHTS' exit status.
+    killed_by : str, optional
+        Why odec stopped the run ("timed out", "interrupted"), when it did.
+    screen : ScreenRecord, optional
+        The run's ``screen.txt`` already parsed (`odec.liggghts.markers.parse_screen`); read here otherwise.
+
+    Returns
+    -------
+    dict of str to str
+        The sentinel's ``key=value`` fields (inserted, atoms, lost, ...).
+
+    Raises
+    ------
+    LiggghtsRunError
+        Quoting the first ``ERROR:`` line, or saying "interrupted", "timed out", "exit status N", "no sentinel" or
+        "N particles lost".
     """
     run_dir = Path(run_dir)
     if screen is None:

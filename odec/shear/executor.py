@@ -42,7 +42,21 @@ class RunSpec:
 def check_run(run, run_dir, *, lock_held=False):
     """The `RunState` of one test from what its folder holds (reads, never writes).
 
-    ``lock_held``: the caller holds the test's lock, so nobody else can be running it."""
+    Parameters
+    ----------
+    run : RunSpec or PlannedRun
+        With ``key`` and ``label``.
+    run_dir : path
+        The test's folder.
+    lock_held : bool, optional
+        The caller holds the test's lock, so nobody else can be running it.
+
+    Returns
+    -------
+    RunState
+        Pending (no or unfinished folder), busy (locked by another process), done (with its result), or failed or
+        interrupted (with the reason).
+    """
     folder = RunFolder(run_dir)
     if not (folder.path / "run.json").exists():
         return RunState(run, PENDING)
@@ -71,15 +85,42 @@ def check_run(run, run_dir, *, lock_held=False):
 
 
 def survey(runs, base):
-    """The state of every test, each in ``base/<key>``."""
+    """The state of every test, each in ``base/<key>``.
+
+    Parameters
+    ----------
+    runs : list of RunSpec or PlannedRun
+    base : path
+
+    Returns
+    -------
+    list of RunState
+        In the order given.
+    """
     return [check_run(run, Path(base) / run.key) for run in runs]
 
 
 def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
-    """Run one test unless it is done or running elsewhere; returns its `RunState`.
+    """Run one test unless it is done or running elsewhere.
 
     A previous attempt's files are removed first; the test's LIGGGHTS outputs and results are written in place
     (``run.json`` and ``history.csv`` atomically).
+
+    Parameters
+    ----------
+    run : RunSpec or PlannedRun
+    run_dir : path
+    profile : LiggghtsProfile, optional
+        The binary and how to call it; found on the PATH by default.
+    timeout : float, optional
+        Seconds before the run is stopped and recorded as timed out.
+    progress : callable, optional
+        Called with each stage and progress line the run prints.
+
+    Returns
+    -------
+    RunState
+        Done (with its `ShearTestResult`), busy, failed or interrupted.
     """
     run_dir = Path(run_dir)
     with run_lock(run_dir) as mine:
@@ -103,21 +144,59 @@ def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
 
 
 def estimated_cost(run):
-    """Sub-sphere steps of a test's shearing stage: the longest tests start first, so the last does not run
-    alone."""
+    """Sub-sphere steps of a test's shearing stage (grains x sub-spheres per grain x shear steps).
+
+    The longest tests start first, so that the last one does not run alone.
+
+    Parameters
+    ----------
+    run : RunSpec or PlannedRun
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.series import series_specs
+    >>> from odec.shear.settings import ShearSettings
+    >>> [spec] = series_specs(ShearSettings(), [100], GrainShape.sphere())
+    >>> estimated_cost(spec)  # 800 spheres, 65342 steps
+    52273600.0
+    """
     derived = derive(run.settings, run.shape)
     spheres = len(run.shape.radii) / len(run.shape.members)
     return run.settings.grains * spheres * derived.shear_steps
 
 
 def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=None, stream=None, name="odec"):
-    """Run every test of ``runs`` that is not done (or running in another process), the longest first,
-    ``workers`` LIGGGHTS processes at once (default: one per core), each in ``base/<key>``.
+    """Run every test of ``runs`` that is not done (or running in another process), the longest first.
 
-    Returns the `RunState` of every test, in the order given: those done before are read back, not run again.
-    ``board`` is a `ProgressBoard` (or None) for progress lines. A test that fails does not stop the others; its
-    state says why. Ctrl-C (or SIGTERM turned into KeyboardInterrupt) stops the running tests, which are recorded
-    as interrupted, and is raised again.
+    Each test runs in ``base/<key>``; ``workers`` LIGGGHTS processes run at once. Tests done before are read back,
+    not run again. A test that fails does not stop the others; its state says why. Ctrl-C (or SIGTERM turned into
+    KeyboardInterrupt) stops the running tests, which are recorded as interrupted, and is raised again.
+
+    Parameters
+    ----------
+    runs : list of RunSpec or PlannedRun
+    base : path
+    workers : int, optional
+        LIGGGHTS processes at once (default: one per core).
+    profile : LiggghtsProfile, optional
+    timeout : float, optional
+        Seconds per test.
+    board : ProgressBoard, optional
+        Progress lines (none when omitted).
+    stream : file, optional
+        Where failures are reported as they happen.
+    name : str, optional
+        The job's name in progress lines.
+
+    Returns
+    -------
+    list of RunState
+        In the order given.
     """
     base = Path(base)
     profile = profile or LiggghtsProfile()

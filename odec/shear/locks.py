@@ -8,7 +8,27 @@ from contextlib import contextmanager
 
 @contextmanager
 def run_lock(run_dir):
-    """Hold the run's exclusive lock; yields False when another process holds it."""
+    """Hold a test folder's exclusive lock (an ``flock`` on ``.lock`` in the folder) while the block runs.
+
+    Parameters
+    ----------
+    run_dir : pathlib.Path
+        Created if missing.
+
+    Yields
+    ------
+    bool
+        True when this process holds the lock; False when another process holds it (nothing is waited for).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> with run_lock(folder) as held:
+    ...     with run_lock(folder) as also_held:  # a second open file description, as another process has
+    ...         held, also_held
+    (True, False)
+    """
     run_dir.mkdir(parents=True, exist_ok=True)
     fd = os.open(run_dir / ".lock", os.O_CREAT | os.O_RDWR, 0o644)
     try:

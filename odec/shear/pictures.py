@@ -28,7 +28,31 @@ def _frame(run_dir, state):
 
 
 def sphere_displacements(before, after):
-    """Displacement (m, (n, 3)) of every sphere of ``after`` since ``before`` (matched by atom id)."""
+    """Displacement of every sphere of ``after`` since ``before``, matched by atom id.
+
+    Parameters
+    ----------
+    before, after : DataFrame
+        Dump frames' data with ``id``, ``x``, ``y``, ``z`` (m).
+
+    Returns
+    -------
+    (n, 3) ndarray
+        In ``after``'s row order (m).
+
+    Raises
+    ------
+    ParseError
+        When a sphere of ``after`` is not in ``before``.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> before = pd.DataFrame({"id": [1, 2], "x": [0.0, 1.0], "y": [0.0, 0.0], "z": [0.0, 0.0]})
+    >>> after = pd.DataFrame({"id": [2, 1], "x": [1.5, 0.0], "y": [0.0, 0.0], "z": [0.0, 0.1]})
+    >>> sphere_displacements(before, after).tolist()
+    [[0.5, 0.0, 0.0], [0.0, 0.0, 0.1]]
+    """
     start = before.set_index("id")[["x", "y", "z"]]
     end = after.set_index("id")[["x", "y", "z"]]
     missing = end.index.difference(start.index)
@@ -38,7 +62,25 @@ def sphere_displacements(before, after):
 
 
 def grain_mean(values, grains):
-    """Mean of ``values`` (one row per sphere) over each sphere's grain, returned per sphere."""
+    """Mean of ``values`` (one row per sphere) over each sphere's grain, returned per sphere.
+
+    Parameters
+    ----------
+    values : (n,) or (n, k) ndarray
+    grains : (n,) ndarray of int
+        Each sphere's grain (LIGGGHTS' ``mol``).
+
+    Returns
+    -------
+    ndarray
+        Shaped like ``values``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> grain_mean(np.array([1.0, 3.0, 10.0]), np.array([7, 7, 9])).tolist()
+    [2.0, 2.0, 10.0]
+    """
     values = np.asarray(values, dtype=float)
     _, inverse = np.unique(grains, return_inverse=True)
     counts = np.bincount(inverse)
@@ -48,7 +90,20 @@ def grain_mean(values, grains):
 
 
 def write_state_vtk(atoms, displacement, path):
-    """One state as a VTU point cloud (meshio): sphere centres with radius, grain id, displacement, velocity."""
+    """One state as a VTU point cloud (meshio): sphere centres with radius, grain id, displacement and velocity.
+
+    Parameters
+    ----------
+    atoms : DataFrame
+        A dump frame's data.
+    displacement : (n, 3) ndarray
+        Since consolidation (m).
+    path : str or path
+
+    Returns
+    -------
+    path
+    """
     import meshio
 
     points = atoms[["x", "y", "z"]].to_numpy(dtype=float)
@@ -72,8 +127,29 @@ def _collection(paths):
 
 @plain_text
 def plot_sample(atoms, displacement_x_m, path, *, length_m, zbot_m, ztop_m, shear_m, two_d, title=""):
-    """Side view (x-z) of the sample: a slice one median grain thick about y = 0 (3D; every sphere in 2D), each
-    sphere drawn as its cut circle, coloured by its grain's displacement along the shear (mm)."""
+    """Side view (x-z) of the sample, each sphere drawn as its cut circle, coloured by its grain's displacement along
+    the shear (mm); a PNG.
+
+    In 3D the view is a slice one median grain thick about y = 0; in 2D it shows every sphere.
+
+    Parameters
+    ----------
+    atoms : DataFrame
+        A dump frame's data (m).
+    displacement_x_m : (n,) ndarray
+        Each sphere's grain's displacement along the shear (m).
+    path : str or path
+    length_m, zbot_m, ztop_m : float
+        The box's length, bottom and the platen's height (m).
+    shear_m : float
+        How far the upper half moved (m).
+    two_d : bool
+    title : str, optional
+
+    Returns
+    -------
+    path
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -106,8 +182,20 @@ def plot_sample(atoms, displacement_x_m, path, *, length_m, zbot_m, ztop_m, shea
 
 
 def write_sample_views(run_dir, *, title=""):
-    """Write ``consolidated.vtu``, ``final.vtu``, ``states.pvd`` and ``sample.png`` into a finished run folder;
-    return their paths. Reads only the run's own files (parameters.json, shear.txt, the dumps)."""
+    """Write ``consolidated.vtu``, ``final.vtu``, ``states.pvd`` and ``sample.png`` into a finished run folder.
+
+    Reads only the run's own files (``parameters.json``, ``shear.txt``, the dumps).
+
+    Parameters
+    ----------
+    run_dir : path
+    title : str, optional
+        Of the picture.
+
+    Returns
+    -------
+    dict of str to path
+    """
     run_dir = Path(run_dir)
     params = json.loads((run_dir / "parameters.json").read_text())
     v = params["liggghts_variables"]
@@ -125,5 +213,15 @@ def write_sample_views(run_dir, *, title=""):
 
 
 def has_sample_views(run_dir):
+    """Whether a run folder already holds its sample views (`write_sample_views`).
+
+    Parameters
+    ----------
+    run_dir : path
+
+    Returns
+    -------
+    bool
+    """
     run_dir = Path(run_dir)
     return all((run_dir / name).exists() for name in ("consolidated.vtu", "final.vtu", "states.pvd", "sample.png"))

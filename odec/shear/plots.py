@@ -14,7 +14,19 @@ from ..figures import plain_text
 
 @plain_text
 def plot_series(series, out_dir, *, label=None):
-    """Write ``shear_stress.png``, ``dilation.png`` and ``envelope.png`` into ``out_dir``; return their paths."""
+    """Write ``shear_stress.png``, ``dilation.png`` and ``envelope.png`` of a series into ``out_dir``.
+
+    Parameters
+    ----------
+    series : SeriesResult
+    out_dir : path
+    label : str, optional
+        The material's name in titles.
+
+    Returns
+    -------
+    dict of str to path
+    """
     out_dir = Path(out_dir)
     paths = []
     fig, ax = plt.subplots(figsize=(6, 4))

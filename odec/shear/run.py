@@ -18,11 +18,37 @@ from .setup import GrainShape
 
 
 def load_shape(particles, *, dimension=3):
-    """A grain shape for a ``dimension``-D shear test -> (GrainShape, source clump text or None).
+    """The grain shape of a ``dimension``-D shear test, from a name or a clump file.
 
     3D: ``"spheres"``, a built-in 3D clump key (e.g. ``daytona-beach-3d-1``) or a multisphere file ``x y z r``.
     2D: ``"discs"``, a built-in 2D clump key (e.g. ``daytona-beach-2d-2``) or a multisphere file of discs
     (``x y 0 r``, all in the plane z = 0).
+
+    Parameters
+    ----------
+    particles : str or path
+    dimension : {2, 3}, optional
+
+    Returns
+    -------
+    shape : GrainShape
+        Normalised to unit equivalent diameter, centre of mass at the origin.
+    source_clump_text : str or None
+        The clump file's text, kept beside the run.
+
+    Raises
+    ------
+    InputError
+        For a clump of the other dimension, a 2D clump file with discs off the plane z = 0, or a file that
+        `odec.clumps.io.read_multisphere` refuses.
+
+    Examples
+    --------
+    >>> shape, text = load_shape("daytona-beach-3d-1")
+    >>> shape.name, len(shape.radii), text
+    ('daytona-beach-3d-1', 39, None)
+    >>> load_shape("discs", dimension=2)[0].name
+    'disc'
     """
     spec = no_control_characters("particles", particles)
     planar = dimension == 2
@@ -46,14 +72,63 @@ def load_shape(particles, *, dimension=3):
 
 
 def prepare_run(settings, shape, run_dir, *, source_clump_text=None, profile=None):
-    """Write the complete run directory (script, parameters, meshes, clump template, run.json); return its path."""
+    """Write a test's complete folder (script, parameters, meshes, clump template, ``run.json``) without running it.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+    run_dir : path
+    source_clump_text : str, optional
+        The clump file the shape came from, kept beside the run.
+    profile : LiggghtsProfile, optional
+        Recorded in ``run.json``.
+
+    Returns
+    -------
+    path
+        ``run_dir``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> folder = prepare_run(ShearSettings(), GrainShape.sphere(), pathlib.Path(tempfile.mkdtemp()) / "test")
+    >>> (folder / "in.shear").is_file(), (folder / "run.json").is_file()
+    (True, True)
+    """
     version = profile.version() if profile is not None else None
     return RunFolder.prepare(settings, shape, run_dir, source_clump_text=source_clump_text,
                              liggghts_version=version).path
 
 
 def run_shear_test(settings, shape, run_dir, *, profile=None, timeout=None, progress=None, source_clump_text=None):
-    """Prepare, run and read one shear test. Raises LiggghtsRunError if the run fails in any way."""
+    """Prepare, run and read one shear test.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+    run_dir : path
+    profile : LiggghtsProfile, optional
+        The binary and how to call it; found on the PATH by default.
+    timeout : float, optional
+        Seconds before the run is stopped.
+    progress : callable, optional
+        Called with each stage and progress line.
+    source_clump_text : str, optional
+
+    Returns
+    -------
+    ShearTestResult
+
+    Raises
+    ------
+    LiggghtsRunError
+        When the run fails in any way: an error, a timeout, an interruption, lost particles, or outputs that do not
+        check out.
+    """
     profile = profile or LiggghtsProfile()
     folder = RunFolder.prepare(settings, shape, run_dir, source_clump_text=source_clump_text,
                                liggghts_version=profile.version())
@@ -74,6 +149,23 @@ def run_shear_test(settings, shape, run_dir, *, profile=None, timeout=None, prog
 
 
 def read_shear_test(run_dir, shape=None):
-    """Read a finished run directory into a ShearTestResult, after checking that the run really completed
-    (`RunFolder.read`); the grain shape is the folder's own unless given."""
+    """Read a finished run folder, after checking that the run really completed (`RunFolder.read`).
+
+    Parameters
+    ----------
+    run_dir : path
+    shape : GrainShape or GrainMixture, optional
+        The folder's own shape (from ``parameters.json`` or its clump files) when omitted.
+
+    Returns
+    -------
+    ShearTestResult
+
+    Raises
+    ------
+    LiggghtsRunError
+        When the run did not complete.
+    ParseError
+        When its outputs are cut or inconsistent.
+    """
     return RunFolder(run_dir).read(shape)

@@ -16,7 +16,25 @@ from .states import DONE
 
 
 def run_label(shape, sigma_kpa, seed):
-    """A test's name in progress lines and tables: shape, normal stress and seed."""
+    """A test's name in progress lines and tables: shape, normal stress and seed.
+
+    Parameters
+    ----------
+    shape : GrainShape or GrainMixture
+    sigma_kpa : float
+        Normal stress (kPa).
+    seed : int
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> run_label(GrainShape.sphere(), 200, 1)
+    'sphere_sigma200kPa_seed1'
+    """
     return f"{shape.name}_sigma{float(sigma_kpa):g}kPa_seed{seed}"
 
 
@@ -33,7 +51,33 @@ class SeriesResult:
 
 
 def series_specs(settings, sigmas_kpa, shape, *, source_clump_text=None):
-    """One `RunSpec` per normal stress (kPa); validates every stress first."""
+    """One `RunSpec` per normal stress; every stress is validated before any spec is made.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+        Its ``sigma_kpa`` is replaced by each stress.
+    sigmas_kpa : sequence of float
+        Normal stresses (kPa).
+    shape : GrainShape or GrainMixture
+    source_clump_text : str, optional
+
+    Returns
+    -------
+    list of RunSpec
+
+    Raises
+    ------
+    InputError
+        For no stress, or a stress out of range.
+
+    Examples
+    --------
+    >>> from odec.clumps.shapes import GrainShape
+    >>> from odec.shear.settings import ShearSettings
+    >>> [spec.label for spec in series_specs(ShearSettings(), [100, 200], GrainShape.sphere())]
+    ['sphere_sigma100kPa_seed1', 'sphere_sigma200kPa_seed1']
+    """
     if not sigmas_kpa:
         raise InputError("at least one normal stress is needed")
     all_settings = [replace(settings, sigma_kpa=float(s)) for s in sigmas_kpa]
@@ -42,9 +86,33 @@ def series_specs(settings, sigmas_kpa, shape, *, source_clump_text=None):
 
 
 def run_specs(specs, out_dir, *, workers=None, profile=None, timeout=None, progress=None, stream=None):
-    """Run the tests (each in ``out_dir/runs/<key>``, resumed where a previous attempt stopped) and return their
-    `ShearTestResult` in the order given. If any test fails, the others still finish and the first failure is
-    raised afterwards, naming its folder. ``progress`` is a `ProgressBoard` (or None)."""
+    """Run tests, each in ``out_dir/runs/<key>`` and resumed where a previous attempt stopped.
+
+    If any test fails, the others still finish and the first failure is raised afterwards, naming its folder.
+
+    Parameters
+    ----------
+    specs : list of RunSpec
+    out_dir : path
+    workers : int, optional
+        LIGGGHTS processes at once (default: one per core).
+    profile : LiggghtsProfile, optional
+    timeout : float, optional
+        Seconds per test.
+    progress : ProgressBoard, optional
+    stream : file, optional
+        Where failures are reported.
+
+    Returns
+    -------
+    list of ShearTestResult
+        In the order given.
+
+    Raises
+    ------
+    LiggghtsRunError
+        The first failure, after every test has finished.
+    """
     base = Path(out_dir) / "runs"
     states = execute_all(specs, base, workers=workers, profile=profile, timeout=timeout, board=progress,
                          stream=stream)
@@ -58,8 +126,20 @@ def run_specs(specs, out_dir, *, workers=None, profile=None, timeout=None, progr
 
 
 def run_groups(groups, out_dir, **options):
-    """Run several groups of tests (each a list of `RunSpec`, say one series per material or assembly) in one pool,
-    through `run_specs`; return each group's `ShearTestResult` list, in the order given."""
+    """Run several groups of tests (say one series per material or assembly) in one pool, through `run_specs`.
+
+    Parameters
+    ----------
+    groups : list of list of RunSpec
+    out_dir : path
+    **options
+        Passed to `run_specs`.
+
+    Returns
+    -------
+    list of list of ShearTestResult
+        Each group's results, in the order given.
+    """
     flat = [spec for group in groups for spec in group]
     results = dict(zip((spec.key for spec in flat), run_specs(flat, out_dir, **options)))
     return [[results[spec.key] for spec in group] for group in groups]
@@ -67,8 +147,25 @@ def run_groups(groups, out_dir, **options):
 
 def run_shear_series(settings, sigmas_kpa, shape, out_dir, *, workers=None, profile=None, timeout=None,
                      progress=None, source_clump_text=None):
-    """Run one test per normal stress (in parallel, resumable), then write results.csv, envelope.json and the
-    plots into ``out_dir``; the tests' folders are ``out_dir/runs/<key>``."""
+    """Run one test per normal stress (in parallel, resumable), then write the series' tables and plots.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    sigmas_kpa : sequence of float
+        Normal stresses (kPa).
+    shape : GrainShape or GrainMixture
+    out_dir : path
+        Gets ``results.csv``, ``envelope.json`` and the plots; the tests' folders are ``out_dir/runs/<key>``.
+    workers, profile, timeout, progress
+        As `run_specs`.
+    source_clump_text : str, optional
+
+    Returns
+    -------
+    SeriesResult
+        The tests and their friction envelope.
+    """
     specs = series_specs(settings, sigmas_kpa, shape, source_clump_text=source_clump_text)
     Path(out_dir).mkdir(parents=True, exist_ok=True)
     tests = run_specs(specs, out_dir, workers=workers, profile=profile, timeout=timeout, progress=progress)
@@ -76,8 +173,24 @@ def run_shear_series(settings, sigmas_kpa, shape, out_dir, *, workers=None, prof
 
 
 def finish_series(tests, out_dir):
-    """Envelope (of the accepted tests only), results.csv (every test, with ``accepted`` and the reason),
-    envelope.json and PNG plots. Raises InputError when no test may enter an envelope."""
+    """The friction envelope of a series' accepted tests, and its files.
+
+    Writes ``results.csv`` (every test, with ``accepted`` and the reason), ``envelope.json`` and PNG plots.
+
+    Parameters
+    ----------
+    tests : list of ShearTestResult
+    out_dir : path
+
+    Returns
+    -------
+    SeriesResult
+
+    Raises
+    ------
+    InputError
+        When no test may enter an envelope (each rejection is named).
+    """
 
     tests = sorted(tests, key=lambda t: t.sigma_kpa)
     good = [t for t in tests if t.accepted]
