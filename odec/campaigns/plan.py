@@ -38,6 +38,27 @@ class PlannedRun:
 
 
 def campaign_gradation(campaign):
+    r"""The gradation of a campaign's tests: its ``[gradation]`` table as d50 and Cu, or as sizes and mass fractions.
+
+    Parameters
+    ----------
+    campaign : Campaign
+
+    Returns
+    -------
+    Gradation
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from odec.campaigns.spec import load_campaign
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tiny.toml"
+    >>> _ = path.write_text('[campaign]\nname = "tiny"\n[[material]]\nname = "rounded"\nparticles = "spheres"\n'
+    ...                     '[grid]\nnormal_stress_kpa = [100, 200]\n[gradation]\nd50_mm = 0.375\ncu = 1.5\n')
+    >>> gradation = campaign_gradation(load_campaign(path, output=path.parent / "out"))
+    >>> f"{gradation.d50_mm:.3f} mm, {len(gradation.sizes_mm)} classes"
+    '0.375 mm, 5 classes'
+    """
     g = campaign.gradation
     if "sizes_mm" in g:
         return Gradation.from_sizes(g["sizes_mm"], g["fractions"])
@@ -61,9 +82,24 @@ def _settings(campaign, dimension, sigma, seed, gradation, sample, *, rounded, g
 
 
 def common_gap_mm(campaign, dimension, shapes, gradation):
-    """One gap (mm) between the box halves for every material of a ``dimension``-D campaign: the file's
-    ``gap_mm``, else the protocol's, else the narrowest of the materials' default gaps, so materials are compared
-    in the same box."""
+    """One gap (mm) between the box halves for every material of a ``dimension``-D campaign.
+
+    The file's ``gap_mm``, else the protocol's, else the narrowest of the materials' default gaps, so that the
+    materials are compared in the same box.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    dimension : {2, 3}
+    shapes : list of GrainShape or GrainMixture
+        The materials' shapes.
+    gradation : Gradation
+
+    Returns
+    -------
+    float
+        The gap (mm).
+    """
 
     box = campaign.box if dimension == 3 else campaign.box_2d
     if box.get("gap_mm") is not None:
@@ -101,7 +137,33 @@ def _shapes(campaign, material, dimension, seeds, gradation, library):
 
 
 def plan_campaign(campaign):
-    """Every run of ``campaign`` as a `PlannedRun`, in grid order (material, dimension, assembly, stress)."""
+    r"""Every run of ``campaign`` as a `PlannedRun`, in grid order (material, dimension, sample size, assembly, stress).
+
+    Parameters
+    ----------
+    campaign : Campaign
+
+    Returns
+    -------
+    list of PlannedRun
+        Each with its key, label, settings, shape and seed.
+
+    Raises
+    ------
+    InputError
+        For a material the library or a clump file cannot give, settings out of range, or two runs that would be
+        identical.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from odec.campaigns.spec import load_campaign
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tiny.toml"
+    >>> _ = path.write_text('[campaign]\nname = "tiny"\n[[material]]\nname = "rounded"\nparticles = "spheres"\n'
+    ...                     '[grid]\nnormal_stress_kpa = [100, 200]\nassemblies = 2\ndimensions = [3]\n')
+    >>> [run.label for run in plan_campaign(load_campaign(path, output=path.parent / "out"))]
+    ['rounded-3d-100kPa-a1', 'rounded-3d-200kPa-a1', 'rounded-3d-100kPa-a2', 'rounded-3d-200kPa-a2']
+    """
     gradation = campaign_gradation(campaign)
     seeds = [campaign.first_seed + k for k in range(campaign.assemblies)]
     opened = {}
@@ -150,8 +212,33 @@ def plan_campaign(campaign):
 
 
 def select_runs(runs, only):
-    """The runs named in ``only`` (labels or keys), in plan order; all runs when ``only`` is empty. An unknown
-    name is refused with the known labels."""
+    r"""The runs named in ``only`` (labels or keys), in plan order; all runs when ``only`` is empty.
+
+    Parameters
+    ----------
+    runs : list of PlannedRun
+    only : list of str
+
+    Returns
+    -------
+    list of PlannedRun
+
+    Raises
+    ------
+    InputError
+        For an unknown name, listing the known labels.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from odec.campaigns.spec import load_campaign
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tiny.toml"
+    >>> _ = path.write_text('[campaign]\nname = "tiny"\n[[material]]\nname = "rounded"\nparticles = "spheres"\n'
+    ...                     '[grid]\nnormal_stress_kpa = [100, 200]\ndimensions = [3]\n')
+    >>> runs = plan_campaign(load_campaign(path, output=path.parent / "out"))
+    >>> [run.label for run in select_runs(runs, ["rounded-3d-200kPa-a1"])]
+    ['rounded-3d-200kPa-a1']
+    """
     if not only:
         return runs
     known = {r.label for r in runs} | {r.key for r in runs}

@@ -21,14 +21,42 @@ CONFIDENCE = 0.95
 
 
 def spread(values):
-    """(mean, sample standard deviation, half-width of the Student-t confidence interval) of ``values``."""
+    """Mean, sample standard deviation and half-width of the Student-t 95 % confidence interval of ``values``.
+
+    Parameters
+    ----------
+    values : sequence of float
+        For example the friction angles of a campaign's assemblies (degrees).
+
+    Returns
+    -------
+    tuple of 3 floats
+        The half-width is NaN for a single value.
+
+    Examples
+    --------
+    >>> tuple(round(v, 2) for v in spread([24.0, 26.0, 25.0]))
+    (25.0, 1.0, 2.48)
+    """
 
     return mean_spread(values, confidence=CONFIDENCE)
 
 
 def group_results(campaign, states, *, accepted_only=True):
-    """{(material, dimension, grains): {assembly: [ShearTestResult sorted by stress]}} of the finished runs (only
-    those that may enter an envelope, unless ``accepted_only`` is false)."""
+    """The finished runs' results by material, dimension and sample size, then by assembly.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    states : list of RunState
+    accepted_only : bool, optional
+        Keep only the tests that may enter an envelope.
+
+    Returns
+    -------
+    dict
+        {(material, dimension, grains): {assembly: [ShearTestResult sorted by stress]}}.
+    """
     groups = {}
     for state in states:
         if state.status == DONE and (state.result.accepted or not accepted_only):
@@ -48,8 +76,20 @@ def _envelope(tests):
 
 
 def angle_table(campaign, states):
-    """One row per material, dimension and sample size: angles over assemblies and the envelope of all tests
-    pooled."""
+    """One row per material, dimension and sample size: angles over the assemblies and the envelope of all tests pooled.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    states : list of RunState
+
+    Returns
+    -------
+    DataFrame
+        The ``angles.csv`` of the report: tests planned, run and rejected, peaks reached, grains, void ratio,
+        peak and residual angles over the assemblies (mean, standard deviation, 95 % interval), the pooled
+        envelope and each assembly's angle.
+    """
     import pandas as pd
 
     rows = []
@@ -214,8 +254,20 @@ def _sample_picture(stem, assemblies, out):
 
 
 def convergence_notes(campaign, table):
-    """Plain sentences on what a campaign's angles can and cannot claim: samples below ASTM D3080's size rule,
-    peaks not reached, rejected tests, and too few assemblies for an interval."""
+    """Plain sentences on what a campaign's angles can and cannot claim.
+
+    Samples below ASTM D3080's size rule, peaks not reached, rejected tests, and too few assemblies for an interval.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    table : DataFrame
+        `angle_table`.
+
+    Returns
+    -------
+    list of str
+    """
     notes = []
     for _, r in table.iterrows():
         group = f"{r['material']} {r['dimension']}D, {r['grains']} grains"
@@ -241,7 +293,17 @@ def convergence_notes(campaign, table):
 
 
 def write_report(campaign, states):
-    """Write ``report.md``, ``report.html``, ``angles.csv`` and the plots into ``OUT/report/``; return the paths."""
+    """Write ``report.md``, ``report.html``, ``angles.csv`` and the plots into ``OUT/report/``.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    states : list of RunState
+
+    Returns
+    -------
+    list of path
+    """
     import io
 
     out = Path(campaign.output) / "report"

@@ -23,16 +23,63 @@ from .workspace import write_workspace
 
 
 def runs_dir(campaign):
+    """The folder of a campaign's run folders: ``OUT/runs``.
+
+    Parameters
+    ----------
+    campaign : Campaign
+
+    Returns
+    -------
+    path
+    """
     return Path(campaign.output) / "runs"
 
 
 def survey(campaign, runs):
-    """The state of every run."""
+    r"""The state of every run of a campaign, from its folder (`odec.shear.executor.survey`).
+
+    Parameters
+    ----------
+    campaign : Campaign
+    runs : list of PlannedRun
+
+    Returns
+    -------
+    list of RunState
+        In the order given.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from odec.campaigns.plan import plan_campaign
+    >>> from odec.campaigns.spec import load_campaign
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tiny.toml"
+    >>> _ = path.write_text('[campaign]\nname = "tiny"\n[[material]]\nname = "rounded"\nparticles = "spheres"\n'
+    ...                     '[grid]\nnormal_stress_kpa = [100, 200]\ndimensions = [3]\n')
+    >>> campaign = load_campaign(path, output=path.parent / "out")
+    >>> [state.status for state in survey(campaign, plan_campaign(campaign))]  # 2 stresses x 3 assemblies
+    ['pending', 'pending', 'pending', 'pending', 'pending', 'pending']
+    """
     return tests_executor.survey(runs, runs_dir(campaign))
 
 
 def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
-    """Run one planned run unless it is done or running elsewhere (`odec.shear.executor.execute_run`)."""
+    """Run one planned run unless it is done or running elsewhere (`odec.shear.executor.execute_run`).
+
+    Parameters
+    ----------
+    run : PlannedRun
+    run_dir : path
+    profile : LiggghtsProfile, optional
+    timeout : float, optional
+        Seconds.
+    progress : callable, optional
+
+    Returns
+    -------
+    RunState
+    """
     return tests_executor.execute_run(run, run_dir, profile=profile, timeout=timeout, progress=progress)
 
 
@@ -40,7 +87,17 @@ RESULT_COLUMNS = ("label", "material", "dimension", "sigma_kpa", "assembly", "se
 
 
 def results_table(states):
-    """One row per finished run (planned fields, then the shear test's results), in plan order."""
+    """One row per finished run (planned fields, then the shear test's results), in plan order.
+
+    Parameters
+    ----------
+    states : list of RunState
+
+    Returns
+    -------
+    DataFrame
+        The columns of ``results.csv`` (docs/campaigns.md); empty when no run is done.
+    """
     import pandas as pd
 
     rows = []
@@ -55,7 +112,18 @@ def results_table(states):
 
 
 def write_results(campaign, states):
-    """``OUT/results.csv`` (atomically) from the finished runs; returns the table."""
+    """Write ``OUT/results.csv`` (atomically) from the finished runs.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    states : list of RunState
+
+    Returns
+    -------
+    DataFrame
+        The table written.
+    """
     table = results_table(states)
     buffer = io.StringIO()
     table.to_csv(buffer, index=False)
@@ -73,11 +141,38 @@ def _write_plan(campaign, runs):
 
 def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, progress=True, stream=None,
                  remote=None):
-    """Run every run that is not done; returns the final states. Ctrl-C stops cleanly (KeyboardInterrupt after the
-    interrupted runs are marked and the results of finished ones written).
+    """Run every run that is not done, locally or on SLURM.
 
-    ``executor`` "local" runs them here; "slurm" hands them to ``remote(campaign, todo, stream=...)``
-    (`odec.campaigns.slurm.run_on_slurm`, which the command line passes), which waits for its tasks."""
+    Ctrl-C stops cleanly: the interrupted runs are marked and the results of finished ones written, then
+    KeyboardInterrupt is raised again.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    runs : list of PlannedRun
+    workers : int, optional
+        LIGGGHTS processes at once (local); the campaign's own by default.
+    executor : {"local", "slurm"}, optional
+        The campaign's own by default.
+    profile : LiggghtsProfile, optional
+    progress : bool, optional
+        Print progress lines.
+    stream : file, optional
+        Where progress and failures go.
+    remote : callable, optional
+        For "slurm": ``remote(campaign, todo, stream=...)`` submits and waits
+        (`odec.campaigns.slurm.run_on_slurm`, which the command line passes).
+
+    Returns
+    -------
+    list of RunState
+        The final state of every run.
+
+    Raises
+    ------
+    InputError
+        For "slurm" without ``remote``.
+    """
     stream = stream or sys.stderr
     _write_plan(campaign, runs)
     states = survey(campaign, runs)
@@ -113,7 +208,27 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
 
 
 def execute_by_key(campaign_file, output, key):
-    """Run one run of a campaign, found by its key (what a SLURM job does). Returns its status."""
+    """Run one run of a campaign, found by its key (what a SLURM task does).
+
+    Parameters
+    ----------
+    campaign_file : str or path
+    output : str or path
+        The campaign's output folder.
+    key : str
+
+    Returns
+    -------
+    str
+        The run's status.
+
+    Raises
+    ------
+    InputError
+        When the campaign has no run of that key (edited since submission).
+    LiggghtsRunError
+        When the run fails.
+    """
 
     campaign = load_campaign(campaign_file, output=output)
     runs = {r.key: r for r in plan_campaign(campaign)}
@@ -126,8 +241,20 @@ def execute_by_key(campaign_file, output, key):
 
 
 def stale_run_folders(campaign, runs):
-    """Run folders under ``OUT/runs`` that belong to no run of the campaign as it is now (edited out, or from an
-    older version of its settings or scripts), sorted."""
+    """Run folders under ``OUT/runs`` that belong to no run of the campaign as it is now.
+
+    They were edited out, or come from an older version of its settings or scripts.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    runs : list of PlannedRun
+
+    Returns
+    -------
+    list of path
+        Sorted.
+    """
     base = runs_dir(campaign)
     if not base.is_dir():
         return []
@@ -136,8 +263,20 @@ def stale_run_folders(campaign, runs):
 
 
 def remove_run_folders(campaign, folders):
-    """Remove stale run folders (and their signac workspace links); a folder whose run is in progress elsewhere
-    (its lock is held) is kept. Returns (removed, kept busy)."""
+    """Remove stale run folders and their signac workspace links; a folder whose lock is held elsewhere is kept.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    folders : list of path
+        From `stale_run_folders`.
+
+    Returns
+    -------
+    removed : list of path
+    busy : list of path
+        Kept: in progress in another process.
+    """
     removed, busy = [], []
     for folder in folders:
         with run_lock(folder) as mine:

@@ -20,7 +20,28 @@ POLL_S = 2.0
 
 
 def run_on_slurm(campaign, todo, *, stream):
-    """Submit ``todo`` as a job array and wait for it; failures are left in the run folders for the survey."""
+    """Submit ``todo`` as a SLURM job array (through submitit) and wait for it.
+
+    Failures are left in the run folders for the survey that follows.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        Its ``[execution.slurm]`` table sets partition, time, memory and cpus per task.
+    todo : list of PlannedRun
+    stream : file
+        Where progress goes.
+
+    Returns
+    -------
+    list
+        The submitted jobs.
+
+    Raises
+    ------
+    InputError
+        When ``sbatch`` is not on the PATH or submitit is not installed.
+    """
     try:
         import submitit
     except ImportError:
@@ -84,9 +105,24 @@ def _final_state(job, *, wait_s=30.0):
 
 
 def mark_ended_task(run_dir, job_id, state):
-    """Record in a run's ``run.json`` that its SLURM task ended without finishing it (e.g. ``CANCELLED`` by
-    scancel, ``TIMEOUT``, ``NODE_FAIL``): status ``interrupted``, so the next ``odec campaign run`` runs it again.
-    A run the task did finish, or one whose lock another process holds, is left alone."""
+    """Record in a run's ``run.json`` that its SLURM task ended without finishing it.
+
+    For example ``CANCELLED`` by scancel, ``TIMEOUT`` or ``NODE_FAIL``: the run is marked interrupted, so the next
+    ``odec campaign run`` runs it again. A run the task did finish, or one whose lock another process holds, is
+    left alone.
+
+    Parameters
+    ----------
+    run_dir : path
+    job_id : str
+    state : str
+        SLURM's state of the task.
+
+    Returns
+    -------
+    bool
+        Whether the run was marked.
+    """
     folder = RunFolder(run_dir)
     if not (folder.path / "run.json").exists():
         return False

@@ -268,7 +268,40 @@ def _box(source, path, table, defaults, *, planar):
 
 
 def load_campaign(path, *, output=None):
-    """Read and validate the campaign file at ``path``; returns a `Campaign`."""
+    r"""Read and validate the campaign file at ``path``.
+
+    Parameters
+    ----------
+    path : str or path
+        A TOML file (docs/campaigns.md).
+    output : str or path, optional
+        Overrides the file's output folder.
+
+    Returns
+    -------
+    Campaign
+
+    Raises
+    ------
+    InputError
+        Naming the file, the table and the key: unreadable, not TOML, an unknown key, a value of the wrong kind or
+        out of range, or text with control characters.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "tiny.toml"
+    >>> _ = path.write_text('[campaign]\nname = "tiny"\n[[material]]\nname = "rounded"\nparticles = "spheres"\n'
+    ...                     '[grid]\nnormal_stress_kpa = [100, 200]\nassemblies = 2\n')
+    >>> campaign = load_campaign(path)
+    >>> campaign.name, campaign.normal_stress_kpa, campaign.assemblies
+    ('tiny', (100.0, 200.0), 2)
+    >>> _ = path.write_text('[campaign]\nname = "tiny"\nworkers = 2\n')
+    >>> load_campaign(path)
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: campaign '...tiny.toml': [campaign]: unknown key 'workers'; allowed: ...
+    """
     source = Path(path)
     try:
         text = source.read_text(encoding="utf-8")
@@ -284,6 +317,28 @@ def load_campaign(path, *, output=None):
 
 
 def campaign_from_dict(data, source, *, output=None, text=""):
+    """A validated `Campaign` from a campaign file's parsed TOML.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed file.
+    source : path
+        The file, for messages and relative clump paths.
+    output : str or path, optional
+        Overrides the file's output folder.
+    text : str, optional
+        The file's text, kept in the campaign's record.
+
+    Returns
+    -------
+    Campaign
+
+    Raises
+    ------
+    InputError
+        As `load_campaign`.
+    """
     source = Path(source)
     top = _Reader(source, "top level", data)
     top.allow(("campaign", "material", "grid", "box", "box_2d", "gradation", "contact", "numerics", "loading",

@@ -17,20 +17,55 @@ STATEPOINT = "signac_statepoint.json"
 
 
 def statepoint(run):
-    """The canonical parameters of a `PlannedRun` (JSON-ready)."""
+    """The canonical parameters of a `PlannedRun` (JSON-ready), as its signac state point.
+
+    Parameters
+    ----------
+    run : PlannedRun
+
+    Returns
+    -------
+    dict
+        key, label, material, dimension, stress, assembly, seed, protocol, settings and shape.
+    """
     return {"key": run.key, "label": run.label, "material": run.material, "dimension": run.dimension,
             "sigma_kpa": run.sigma_kpa, "assembly": run.assembly, "seed": run.seed, "shape": run.shape.name,
             "protocol": run.settings.protocol, "settings": run.settings.as_dict()}
 
 
 def job_id(point):
-    """signac's job id of a state point: the MD5 of its JSON with sorted keys."""
+    """signac's job id of a state point: the MD5 of its JSON with sorted keys.
+
+    Parameters
+    ----------
+    point : dict
+
+    Returns
+    -------
+    str
+        32 hexadecimal digits.
+
+    Examples
+    --------
+    >>> job_id({"a": 1})
+    '42b7b4f2921788ea14dac5566e6f06d0'
+    """
     return hashlib.md5(json.dumps(point, sort_keys=True).encode()).hexdigest()
 
 
 def write_workspace(campaign, runs):
-    """Write the state point of every run whose folder exists and link it under ``OUT/workspace``; returns the
-    number of runs linked."""
+    """Write the state point of every run whose folder exists and link it under ``OUT/workspace``.
+
+    Parameters
+    ----------
+    campaign : Campaign
+    runs : list of PlannedRun
+
+    Returns
+    -------
+    int
+        How many runs were linked.
+    """
     out = Path(campaign.output)
     marker = out / ".signac" / "config"
     marker.parent.mkdir(parents=True, exist_ok=True)
