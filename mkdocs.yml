@@ -52,6 +52,7 @@ nav:
       - Shear tests: reference/shear.md
       - LIGGGHTS: reference/liggghts.md
       - Campaigns: reference/campaigns.md
+      - Utilities: reference/utilities.md
   - Validation:
       - Overview: validation/README.md
       - Table 7.2 (3D): validation/table7_2/README.md

@@ -104,6 +104,12 @@ class SampleSizeStudy:
         return None if any(s is None for s in sizes) else max(sizes)
 
     def summary(self):
+        """One line: the sample size each of chapter 5's three criteria gives, and the verdict.
+
+        Returns
+        -------
+        str
+        """
         def show(n):
             return "not reached" if n is None else str(n)
 

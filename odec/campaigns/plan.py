@@ -32,6 +32,13 @@ class PlannedRun:
         return self.settings.grains
 
     def describe(self):
+        """The run as a plain dict for tables and ``plan.json``: key, label, material, dimension, grains, stress,
+        assembly, seed, shape name and note.
+
+        Returns
+        -------
+        dict
+        """
         return {"key": self.key, "label": self.label, "material": self.material, "dimension": self.dimension,
                 "grains": self.grains, "sigma_kpa": self.sigma_kpa, "assembly": self.assembly, "seed": self.seed,
                 "shape": self.shape.name, "note": self.note}

@@ -52,7 +52,12 @@ class Material:
     dissertation: str | None = None
 
     def dimensions(self):
-        """The dimensions this material can run in."""
+        """The dimensions this material can run in: both for spheres/discs and library samples, else those of its clumps.
+
+        Returns
+        -------
+        tuple of int
+        """
         if self.particles or self.sample:
             return (2, 3)
         return tuple(d for d, c in ((2, self.clump_2d), (3, self.clump_3d)) if c)
@@ -87,8 +92,17 @@ class Campaign:
     grain_counts: tuple = ()  # [grid] grains: a sample-size axis (empty: the [box] / [box_2d] sample alone)
 
     def settings_fields(self, dimension):
-        """ShearSettings fields of a ``dimension``-D run from the protocol, then the file's [contact] and
-        [numerics] keys."""
+        """`ShearSettings` fields of a ``dimension``-D run: the protocol's, then the file's [contact], [numerics] and
+        [loading] keys (the sample's size comes from [box] / [box_2d]).
+
+        Parameters
+        ----------
+        dimension : {2, 3}
+
+        Returns
+        -------
+        dict
+        """
 
         fields = get_protocol(self.protocol).settings_for(dimension)
         for key in ("grains", "box_length_mm", "box_width_mm", "gap_mm"):  # these come from [box] / [box_2d]
@@ -103,13 +117,22 @@ class Campaign:
         return self.source.parent
 
     def samples(self, dimension):
-        """The ``dimension``-D samples of the grid: (grains, box length mm, box width mm, shear mm or None).
+        """The ``dimension``-D samples of the grid.
 
         Without a ``[grid] grains`` axis, the ``[box]`` (3D) or ``[box_2d]`` sample alone. With it, each count n
         keeps the sample's proportions (length : width : height): the 3D box is scaled by (n / N)^(1/3), the
         quasi-2D length by (n / N)^(1/2) (N the box's own ``grains``; the height follows from the grains), and a
         shear distance given for the box scales with its length, so every size is sheared the same fraction of
         its length.
+
+        Parameters
+        ----------
+        dimension : {2, 3}
+
+        Returns
+        -------
+        list of tuple
+            (grains, box length mm, box width mm, shear mm or None) per sample size.
         """
         box = self.box if dimension == 3 else self.box_2d
         counts = self.grain_counts or (box["grains"],)

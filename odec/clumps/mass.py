@@ -31,6 +31,12 @@ class MassProperties:
         return float((6.0 * self.volume / np.pi) ** (1.0 / 3.0))
 
     def as_dict(self):
+        """The properties as a JSON-ready dict (volume, centre, inertia per unit density, equivalent diameter, grid).
+
+        Returns
+        -------
+        dict
+        """
         return {
             "volume": self.volume,
             "centre": self.centre.tolist(),

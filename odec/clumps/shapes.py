@@ -29,19 +29,65 @@ class GrainShape:
 
     @classmethod
     def sphere(cls):
+        """A sphere of unit diameter (the rounded grain of the 3D test).
+
+        Returns
+        -------
+        GrainShape
+
+        Examples
+        --------
+        >>> sphere = GrainShape.sphere()
+        >>> sphere.is_sphere, sphere.radii.tolist(), round(sphere.volume, 4)
+        (True, [0.5], 0.5236)
+        """
         inertia = np.eye(3) * (np.pi / 6.0) * 0.1  # (2/5) m r^2 with m = pi/6, r = 1/2
         return cls("sphere", np.zeros((1, 3)), np.array([0.5]), inertia, True)
 
     @classmethod
     def disc(cls):
-        """A circular grain of the quasi-2D test: a sphere of unit diameter whose centre stays in the plane."""
+        """A circular grain of the quasi-2D test: a sphere of unit diameter whose centre stays in the plane.
+
+        Returns
+        -------
+        GrainShape
+            Of dimension 2.
+        """
         inertia = np.eye(3) * (np.pi / 6.0) * 0.1
         return cls("disc", np.zeros((1, 3)), np.array([0.5]), inertia, True, dimension=2)
 
     @classmethod
     def from_discs(cls, name, centres_xy, radii, *, cells_across=400):
-        """A 2D clump: discs (x, y, r) become spheres centred at (x, 0, y) in the x-z plane; the shape is scaled to
-        unit area-equivalent diameter of the disc union (the 2D grain size), and its 3D centre of mass put at 0."""
+        """A 2D clump, normalised: discs (x, y, r) become spheres centred at (x, 0, y) in the x-z plane.
+
+        The shape is scaled to unit area-equivalent diameter of the disc union (the 2D grain size), and its 3D centre
+        of mass is put at the origin.
+
+        Parameters
+        ----------
+        name : str
+        centres_xy : (n, 2) array_like
+        radii : (n,) array_like
+            In any one length unit.
+        cells_across : int, optional
+            Grid cells across the union for its area and centre.
+
+        Returns
+        -------
+        GrainShape
+            Of dimension 2.
+
+        Raises
+        ------
+        InputError
+            For NaN, radii <= 0 or mismatched lengths.
+
+        Examples
+        --------
+        >>> shape = GrainShape.from_discs("pair", [[0.0, 0.0], [1.0, 0.0]], [1.0, 1.0])
+        >>> shape.dimension, round(float(shape.centres[:, 0].mean()), 6)
+        (2, 0.0)
+        """
         xy = np.asarray(centres_xy, dtype=float)[:, :2]
         centres3, radii = check_spheres(np.column_stack([xy[:, 0], np.zeros(len(xy)), xy[:, 1]]), radii,
                                         name=f"clump {name!r}")
@@ -63,7 +109,35 @@ class GrainShape:
 
     @classmethod
     def from_spheres(cls, name, centres, radii, *, cells_across=160):
-        """Normalise a clump: rescale to unit equivalent diameter of the union, move its centre of mass to 0."""
+        """A 3D clump, normalised: rescaled to unit equivalent diameter of the union, centre of mass at the origin.
+
+        The union's volume, centre and inertia are exact to the grid (`odec.clumps.mass.union_mass_properties`), not
+        the sum over overlapping spheres.
+
+        Parameters
+        ----------
+        name : str
+        centres : (n, 3) array_like
+        radii : (n,) array_like
+            In any one length unit.
+        cells_across : int, optional
+            Grid cells across the union.
+
+        Returns
+        -------
+        GrainShape
+
+        Raises
+        ------
+        InputError
+            For NaN, radii <= 0 or mismatched lengths.
+
+        Examples
+        --------
+        >>> shape = GrainShape.from_spheres("pair", [[0.0, 0, 0], [1.0, 0, 0]], [1.0, 1.0])
+        >>> f"{shape.volume:.3f}"  # the volume of a unit sphere: the union's equivalent diameter is 1
+        '0.524'
+        """
         centres, radii = check_spheres(centres, radii, name=f"clump {name!r}")
         props = union_mass_properties(centres, radii, cells_across=cells_across)
         scale = 1.0 / props.equivalent_diameter
@@ -96,7 +170,16 @@ class GrainShape:
         return (self,)
 
     def shares(self, n_classes):
-        """(shapes, size classes) mass share of each shape within each size class."""
+        """The mass share of the one shape within each size class: all of it.
+
+        Parameters
+        ----------
+        n_classes : int
+
+        Returns
+        -------
+        (1, n_classes) ndarray
+        """
         return np.ones((1, n_classes))
 
 
@@ -130,6 +213,22 @@ class GrainMixture:
         return tuple(self.shapes)
 
     def shares(self, n_classes):
+        """The mixture's (shapes, size classes) mass share of each shape within each size class.
+
+        Parameters
+        ----------
+        n_classes : int
+            Size classes of the test's gradation.
+
+        Returns
+        -------
+        (shapes, n_classes) ndarray
+
+        Raises
+        ------
+        InputError
+            When the mixture was made for another number of size classes.
+        """
         shares = np.asarray(self.class_shares, dtype=float)
         if shares.shape[1] != n_classes:
             raise InputError(f"grain mixture {self.name!r} has shares for {shares.shape[1]} size classes; the "

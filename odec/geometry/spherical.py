@@ -75,10 +75,26 @@ class HarmonicFit:
         return float(self.coefficients[(0, 0)].real / np.sqrt(4 * np.pi))
 
     def radius(self, theta, phi):
+        """The fitted surface's radius in the directions (theta, phi), in the points' unit.
+
+        Parameters
+        ----------
+        theta, phi : array_like
+            Polar and azimuthal angles (rad).
+
+        Returns
+        -------
+        ndarray
+        """
         return sh_radius(self.coefficients, theta, phi)
 
     def degree_spectrum(self):
-        """Energy per degree, sum_m |a_nm|^2, over |a_00|^2: the 3D counterpart of the 2D amplitude spectrum."""
+        """Energy per degree, sum_m |a_nm|^2, over |a_00|^2: the 3D counterpart of the 2D amplitude spectrum.
+
+        Returns
+        -------
+        (degree + 1,) ndarray
+        """
         energy = np.zeros(self.degree + 1)
         for (n, _), a in self.coefficients.items():
             energy[n] += abs(a) ** 2

@@ -132,6 +132,24 @@ class ShapeModel:
 
     @classmethod
     def from_coefficients(cls, sets, *, degree=20):
+        """The shape model of a set of real grains.
+
+        Parameters
+        ----------
+        sets : iterable of dict
+            Each grain's expansion of r, {(n, m): complex}; at least 2.
+        degree : int, optional
+            Highest degree modelled (at most the lowest degree of the sets).
+
+        Returns
+        -------
+        ShapeModel
+
+        Raises
+        ------
+        InputError
+            For fewer than 2 grains.
+        """
         sets = list(sets)
         if len(sets) < 2:
             raise InputError(f"a shape model needs at least 2 real grains, got {len(sets)}")
@@ -150,7 +168,17 @@ class ShapeModel:
                    spectra.std(axis=0, ddof=1), len(sets))
 
     def draw(self, rng):
-        """One random grain: its r expansion (coefficient dict, degree ``self.degree``)."""
+        """One random grain: its expansion of r, to degree ``self.degree``.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+
+        Returns
+        -------
+        dict
+            {(n, m): complex}.
+        """
 
         log_coefficients = {(0, 0): complex(rng.choice(self.log_mean_radius))}
         parts = iter(rng.multivariate_normal(*self.form, check_valid="ignore"))

@@ -126,7 +126,18 @@ class AddSettings:
         positive_integer("spherical-harmonic degree", self.sh_degree)
 
     def load_settings(self, dimension, suffix):
-        """The settings that change which mask a file gives (hashed into the grain's identity)."""
+        """The settings that change which mask a file gives (hashed into the grain's identity).
+
+        Parameters
+        ----------
+        dimension : {2, 3}
+        suffix : str
+            The file's suffix (``.stl``, ``.dat``, ``.tif``, ...).
+
+        Returns
+        -------
+        dict
+        """
         if dimension == 2:
             return {"pixel_size_mm": self.pixel_size_mm, "threshold": self.threshold, "polarity": self.polarity,
                     "clean_radius": self.clean_radius, "keep_border": self.keep_border}
@@ -138,6 +149,16 @@ class AddSettings:
                 "clean_radius": self.clean_radius, "keep_border": self.keep_border}
 
     def clump_settings(self, dimension):
+        """The settings of a grain's clump (hashed into the clump's identity): method, coverage target, sphere budget.
+
+        Parameters
+        ----------
+        dimension : {2, 3}
+
+        Returns
+        -------
+        dict
+        """
         return {"method": "odec greedy, maximal balls", "coverage": self.coverage or DEFAULT_COVERAGE[dimension],
                 "max_spheres": self.max_spheres}
 

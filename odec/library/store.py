@@ -359,6 +359,12 @@ class ShapeLibrary:
 
     # -- lifecycle -------------------------------------------------------------------------------------------------
     def close(self):
+        """Close the database connection.
+
+        Returns
+        -------
+        None
+        """
         self.db.close()
 
     def __enter__(self):
@@ -368,7 +374,12 @@ class ShapeLibrary:
         self.close()
 
     def transaction(self):
-        """``with library.transaction(): ...``: one immediate (write-locked) transaction, rolled back on error."""
+        """``with library.transaction(): ...``: one immediate (write-locked) transaction, rolled back on error.
+
+        Returns
+        -------
+        context manager
+        """
         return _Transaction(self.db)
 
     @property
@@ -430,7 +441,16 @@ class ShapeLibrary:
 
     # -- samples ---------------------------------------------------------------------------------------------------
     def sample_id(self, name):
-        """The id of sample ``name`` (or any of its aliases, case-insensitive), or None."""
+        """The id of sample ``name`` (or any of its aliases, case-insensitive), or None.
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        int or None
+        """
         text = check_sample_name(name)
         row = self.db.execute("SELECT id FROM samples WHERE name = ?", (text,)).fetchone()
         if row is None:
@@ -438,7 +458,21 @@ class ShapeLibrary:
         return None if row is None else int(row[0])
 
     def sample(self, name):
-        """The sample row of ``name`` as a dict, or InputError listing near names."""
+        """The sample row of ``name`` (or an alias).
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        dict
+
+        Raises
+        ------
+        InputError
+            For an unknown sample, listing near names.
+        """
         sample_id = self.sample_id(name)
         if sample_id is None:
             known = [r[0] for r in self.db.execute("SELECT name FROM samples ORDER BY name")]
@@ -448,7 +482,12 @@ class ShapeLibrary:
         return dict(self.db.execute("SELECT * FROM samples WHERE id = ?", (sample_id,)).fetchone())
 
     def samples(self):
-        """Every sample with its counts of grains and clumps (list of dicts, by name)."""
+        """Every sample with its counts of grains and clumps, by name.
+
+        Returns
+        -------
+        list of dict
+        """
         rows = self.db.execute(
             "SELECT s.*, (SELECT COUNT(*) FROM grains g WHERE g.sample_id = s.id) AS grains, "
             "(SELECT COUNT(*) FROM clumps c WHERE c.sample_id = s.id AND c.dimension = 2) AS clumps_2d, "
@@ -457,13 +496,45 @@ class ShapeLibrary:
         return [dict(r) for r in rows]
 
     def facts(self, sample_id):
+        """The numbers the dissertation's tables print about a sample (quantity, value, source), sorted.
+
+        Parameters
+        ----------
+        sample_id : int
+
+        Returns
+        -------
+        list of dict
+        """
         return [dict(r) for r in self.db.execute(
             "SELECT quantity, value, source FROM sample_facts WHERE sample_id = ? ORDER BY quantity, source",
             (sample_id,))]
 
     def create_sample(self, name, *, location="", origin_type="not stated", d50_mm=None, d10_mm=None, cu=None,
                       sample_size=None):
-        """Add a user sample; returns its id. Raises InputError if the name (or an alias) is taken."""
+        """Add a user sample.
+
+        Parameters
+        ----------
+        name : str
+        location, origin_type : str, optional
+        d50_mm, d10_mm : float, optional
+            Sizes (mm).
+        cu : float, optional
+            Uniformity coefficient D60 / D10 (>= 1).
+        sample_size : int, optional
+            Grains measured.
+
+        Returns
+        -------
+        int
+            The new sample's id.
+
+        Raises
+        ------
+        InputError
+            When the name (or an alias) is taken, or a value is out of range.
+        """
 
         name = check_sample_name(name)
         location = no_control_characters("sample location", location)
@@ -485,31 +556,90 @@ class ShapeLibrary:
 
     # -- grains ----------------------------------------------------------------------------------------------------
     def find_grain(self, sample_id, source_sha256, label, load_settings_sha256):
+        """The id of a sample's grain from a source file's content, region and load settings, or None.
+
+        Parameters
+        ----------
+        sample_id : int
+        source_sha256 : str
+        label : int
+            The region's label in the file.
+        load_settings_sha256 : str
+
+        Returns
+        -------
+        int or None
+        """
         row = self.db.execute(
             "SELECT id FROM grains WHERE sample_id = ? AND source_sha256 = ? AND region_label = ? AND "
             "load_settings_sha256 = ?", (sample_id, source_sha256, label, load_settings_sha256)).fetchone()
         return None if row is None else int(row[0])
 
     def source_elsewhere(self, sample_id, source_sha256):
-        """Name of another sample already holding grains from this source file's content, or None."""
+        """The name of another sample already holding grains from this source file's content, or None.
+
+        Parameters
+        ----------
+        sample_id : int
+        source_sha256 : str
+
+        Returns
+        -------
+        str or None
+        """
         row = self.db.execute(
             "SELECT s.name FROM grains g JOIN samples s ON s.id = g.sample_id WHERE g.source_sha256 = ? AND "
             "g.sample_id != ? LIMIT 1", (source_sha256, sample_id)).fetchone()
         return None if row is None else row[0]
 
     def has_descriptors(self, grain_id, descriptor_set):
+        """Whether a grain has a descriptor set computed by this version of odec.
+
+        Parameters
+        ----------
+        grain_id : int
+        descriptor_set : str
+            For example ``"2d"`` or ``"3d-sh20"``.
+
+        Returns
+        -------
+        bool
+        """
         return self.db.execute("SELECT 1 FROM descriptors WHERE grain_id = ? AND descriptor_set = ? AND "
                                "odec_version = ?", (grain_id, descriptor_set, __version__)).fetchone() is not None
 
     def has_clump(self, grain_id, clump_settings_sha256):
+        """Whether a grain has a clump made with these settings.
+
+        Parameters
+        ----------
+        grain_id : int
+        clump_settings_sha256 : str
+
+        Returns
+        -------
+        bool
+        """
         return self.db.execute("SELECT 1 FROM clumps WHERE grain_id = ? AND settings_sha256 = ?",
                                (grain_id, clump_settings_sha256)).fetchone() is not None
 
     def insert_grain(self, sample_id, record):
-        """Insert a grain with its descriptors and clump in one transaction; returns (grain id, what was new).
+        """Insert a grain with its descriptors and clump in one transaction.
 
-        ``record`` is an `odec.library.ingest.GrainRecord`. A grain already present (same sample, source,
-        region and load settings) keeps its row; only its missing descriptors or clump are added.
+        A grain already present (same sample, source, region and load settings) keeps its row; only its missing
+        descriptors or clump are added.
+
+        Parameters
+        ----------
+        sample_id : int
+        record : GrainRecord
+            `odec.library.ingest.GrainRecord`.
+
+        Returns
+        -------
+        grain_id : int
+        added : list of str
+            What was new ("grain", "descriptors", "clump").
         """
         added = []
         with self.transaction():
@@ -548,7 +678,17 @@ class ShapeLibrary:
              clump["equivalent_diameter_mm"], clump["source"], int(builtin), __version__, now()))
 
     def grains(self, sample_id, *, dimension=None):
-        """Grain rows of a sample (without masks), by id."""
+        """Grain rows of a sample (without masks), by id.
+
+        Parameters
+        ----------
+        sample_id : int
+        dimension : {2, 3}, optional
+
+        Returns
+        -------
+        list of dict
+        """
         sql = ("SELECT id, sample_id, dimension, voxel_size_mm, mask_shape, voxel_count, equivalent_diameter_mm, "
                "source_file, source_sha256, region_label, origin, load_settings, created FROM grains "
                "WHERE sample_id = ?")
@@ -559,13 +699,38 @@ class ShapeLibrary:
         return [dict(r) for r in self.db.execute(sql + " ORDER BY id", args)]
 
     def grain_mask(self, grain_id):
+        """A grain's mask.
+
+        Parameters
+        ----------
+        grain_id : int
+
+        Returns
+        -------
+        ndarray of bool
+
+        Raises
+        ------
+        InputError
+            For an unknown grain.
+        """
         row = self.db.execute("SELECT mask_shape, mask FROM grains WHERE id = ?", (grain_id,)).fetchone()
         if row is None:
             raise InputError(f"no grain {grain_id} in library {str(self.path)!r}")
         return decode_mask(row["mask_shape"], row["mask"])
 
     def descriptor_sets(self, sample_id, *, dimension=None):
-        """The descriptor sets (e.g. "2d", "3d-sh20") computed for a sample's grains, sorted."""
+        """The descriptor sets (e.g. "2d", "3d-sh20") computed for a sample's grains, sorted.
+
+        Parameters
+        ----------
+        sample_id : int
+        dimension : {2, 3}, optional
+
+        Returns
+        -------
+        list of str
+        """
         sql = ("SELECT DISTINCT d.descriptor_set FROM descriptors d JOIN grains g ON g.id = d.grain_id "
                "WHERE g.sample_id = ?")
         args = [sample_id]
@@ -575,7 +740,18 @@ class ShapeLibrary:
         return [r[0] for r in self.db.execute(sql + " ORDER BY d.descriptor_set", args)]
 
     def descriptor_table(self, sample_id, descriptor_set):
-        """A DataFrame of one descriptor set for a sample's grains (grain id, source, then the values)."""
+        """One descriptor set of a sample's grains.
+
+        Parameters
+        ----------
+        sample_id : int
+        descriptor_set : str
+
+        Returns
+        -------
+        DataFrame
+            Grain id, source file, region, odec version, then the descriptors (NaN where not defined).
+        """
         import pandas as pd
 
         rows = []
@@ -589,7 +765,17 @@ class ShapeLibrary:
         return pd.DataFrame(rows)
 
     def clumps(self, sample_id, *, dimension=None):
-        """Clump rows of a sample, built-in first (in table order), then by id; spheres and inertia decoded."""
+        """Clump rows of a sample, built-in first (in table order), then by id; spheres and inertia decoded.
+
+        Parameters
+        ----------
+        sample_id : int
+        dimension : {2, 3}, optional
+
+        Returns
+        -------
+        list of dict
+        """
         sql = "SELECT * FROM clumps WHERE sample_id = ?"
         args = [sample_id]
         if dimension is not None:
@@ -605,7 +791,13 @@ class ShapeLibrary:
         return out
 
     def integrity_problems(self):
-        """SQLite's integrity and foreign-key checks, plus odec's: every grain has its descriptors and a clump."""
+        """SQLite's integrity and foreign-key checks, plus odec's: every grain has its descriptors and a clump.
+
+        Returns
+        -------
+        list of str
+            Empty for a sound library.
+        """
         problems = [r[0] for r in self.db.execute("PRAGMA integrity_check") if r[0] != "ok"]
         problems += [f"foreign key: {tuple(r)}" for r in self.db.execute("PRAGMA foreign_key_check")]
         for r in self.db.execute("SELECT g.id FROM grains g WHERE NOT EXISTS (SELECT 1 FROM descriptors d WHERE "

@@ -42,7 +42,17 @@ class RunProgress:
     shear_steps: int | None = None
 
     def update(self, line):
-        """Take one screen line; True when it changed what is shown."""
+        """Take one screen line.
+
+        Parameters
+        ----------
+        line : str
+
+        Returns
+        -------
+        bool
+            True when it changed what is shown.
+        """
         match = THERMO_ROW.match(line)
         if match:
             self.step = int(match.group(1))
@@ -71,7 +81,12 @@ class RunProgress:
         return min(1.0, max(0.0, (self.step - self.shear_from) / self.shear_steps))
 
     def describe(self):
-        """A short text for a progress line."""
+        """A short text for a progress line: the stage and step, the consolidation criteria, or the shear's progress.
+
+        Returns
+        -------
+        str
+        """
         if self.stage == "consolidate" and self.force_error is not None:
             return (f"consolidating: force error {100 * self.force_error:.1f}% (target "
                     f"{100 * self.force_tolerance:g}%), KE ratio {self.ke_ratio:.1e} (target {self.ke_tolerance:.0e})")
@@ -116,7 +131,17 @@ class LiggghtsProfile:
         return found
 
     def version(self):
-        """The binary's first output line, e.g. ``LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, ...)``."""
+        """The binary's first output line, e.g. ``LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, ...)`` (asked once).
+
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        LiggghtsNotFoundError
+            When the binary is missing or does not start as LIGGGHTS.
+        """
         if self._version is None:
             # LIGGGHTS prints its version and then reads the (empty) input.
             proc = subprocess.run(
@@ -132,12 +157,32 @@ class LiggghtsProfile:
         return self._version
 
     def run(self, run_dir, script="in.liggghts", *, total_steps=None, timeout=None, progress=None):
-        """Run ``script`` inside ``run_dir`` and judge the outcome.
+        """Run ``script`` inside ``run_dir`` and judge the outcome (`judge_run`).
 
         Writes ``log.liggghts`` (LIGGGHTS' log) and ``screen.txt`` (everything the binary printed), nothing else.
-        ``progress(steps_done, total_steps, state)`` is called as thermo rows and stage lines arrive, with ``state``
-        a `RunProgress`. Raises LiggghtsRunError (with the seconds it ran and its last step) on any failure;
-        returns a RunOutcome otherwise.
+
+        Parameters
+        ----------
+        run_dir : path
+        script : str, optional
+            The input script's name in ``run_dir``.
+        total_steps : int, optional
+            For progress.
+        timeout : float, optional
+            Seconds before the run is stopped.
+        progress : callable, optional
+            ``progress(steps_done, total_steps, state)``, called as thermo rows and stage lines arrive, with ``state``
+            a `RunProgress`.
+
+        Returns
+        -------
+        RunOutcome
+            Its seconds, the sentinel's fields, its last step, the binary and its version.
+
+        Raises
+        ------
+        LiggghtsRunError
+            On any failure, with the seconds it ran and its last step.
         """
         run_dir = Path(run_dir)
         version = self.version()
@@ -348,7 +393,17 @@ class ProgressBoard:
         self._lock = threading.Lock()
 
     def callback(self, label):
-        """A ``progress(step, total, state)`` callback for the run called ``label``."""
+        """A progress callback for the run called ``label``.
+
+        Parameters
+        ----------
+        label : str
+
+        Returns
+        -------
+        callable
+            ``progress(step, total, state)``.
+        """
         def report(step, total, state=None):
             with self._lock:
                 self.state[label] = (step, total, state)
@@ -358,6 +413,17 @@ class ProgressBoard:
         return report
 
     def finished(self, label, *, failed=False):
+        """Take the run called ``label`` off the board and count it as finished (or failed).
+
+        Parameters
+        ----------
+        label : str
+        failed : bool, optional
+
+        Returns
+        -------
+        None
+        """
         with self._lock:
             self.state.pop(label, None)
             self.shear_started.pop(label, None)

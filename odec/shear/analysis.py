@@ -516,6 +516,12 @@ class FrictionEnvelope:
     points: int
 
     def as_dict(self):
+        """The envelope as a JSON-ready dict (its fields).
+
+        Returns
+        -------
+        dict
+        """
         return asdict(self)
 
 

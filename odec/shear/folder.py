@@ -52,6 +52,13 @@ class ShearTestResult:
         return not self.rejection
 
     def row(self):
+        """The test's results as one row of ``results.csv``: stresses (kPa), displacements (mm), dilation, void ratios,
+        coordination, grains, consolidation, peak and acceptance.
+
+        Returns
+        -------
+        dict
+        """
         return {
             "sigma_kpa": self.sigma_kpa,
             "tau_peak_kpa": self.summary.tau_peak_kpa,
@@ -95,7 +102,23 @@ class RunFolder:
 
     @classmethod
     def prepare(cls, settings, shape, path, *, source_clump_text=None, liggghts_version=None):
-        """Write every input file of a test and its record (status ``prepared``, run key, parameters)."""
+        """Write every input file of a test and its record (status ``prepared``, run key, parameters).
+
+        Parameters
+        ----------
+        settings : ShearSettings
+        shape : GrainShape or GrainMixture
+        path : path
+            The folder; created if missing.
+        source_clump_text : str, optional
+            The clump file the shape came from, kept beside the run.
+        liggghts_version : str, optional
+            Recorded in ``run.json``.
+
+        Returns
+        -------
+        RunFolder
+        """
         inputs = make_input_set(settings, shape, source_clump_text=source_clump_text)
         folder = cls(inputs.write(path))
         write_json_atomic(folder.path / RECORD, {
@@ -105,17 +128,50 @@ class RunFolder:
         return folder
 
     def update(self, **fields):
-        """Add or change fields of ``run.json`` (atomically): the one writer of a run's record."""
+        """Add or change fields of ``run.json`` (atomically): the one writer of a run's record.
+
+        Parameters
+        ----------
+        **fields
+            For example ``status="running"``.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        ValueError
+            For an unknown status.
+        """
         status = fields.get("status")
         if status is not None and status not in STATES:
             raise ValueError(f"unknown run status {status!r}")
         update_json_atomic(self.path / RECORD, **fields)
 
     def run(self, profile, *, script=SCRIPT, total_steps=None, timeout=None, progress=None):
-        """Run the folder's script with ``profile`` (a `LiggghtsProfile`) and record the outcome in ``run.json``.
+        """Run the folder's script with ``profile`` and record the outcome in ``run.json``.
 
-        Returns the profile's `RunOutcome`; a failed, timed-out or interrupted run is recorded as such, with its
-        reason, and the LiggghtsRunError (or KeyboardInterrupt) raised again.
+        A failed, timed-out or interrupted run is recorded as such, with its reason, and the error raised again.
+
+        Parameters
+        ----------
+        profile : LiggghtsProfile
+        script : str, optional
+        total_steps : int, optional
+            For progress; `planned_steps` by default.
+        timeout : float, optional
+            Seconds.
+        progress : callable, optional
+
+        Returns
+        -------
+        RunOutcome
+
+        Raises
+        ------
+        LiggghtsRunError
+            When the run fails, times out or is interrupted (KeyboardInterrupt is raised again as it is).
         """
         if total_steps is None and (self.path / "parameters.json").exists():
             total_steps = self.planned_steps()
@@ -160,12 +216,22 @@ class RunFolder:
         return self._parameters
 
     def planned_steps(self):
-        """Steps the script is expected to run (settle, about 2000 for approach and consolidation, shear)."""
+        """Steps the script is expected to run: settle, about 2000 for approach and consolidation, and shear.
+
+        Returns
+        -------
+        int
+        """
         return (self.parameters["liggghts_variables"]["settle_steps"] + 2000
                 + self.parameters["derived"]["shear_steps"])
 
     def settings(self):
-        """The test's `ShearSettings`, rebuilt from the folder."""
+        """The test's `ShearSettings`, rebuilt exactly from the folder's ``parameters.json``.
+
+        Returns
+        -------
+        ShearSettings
+        """
         data = dict(self.parameters["settings"])
         grading = data.pop("gradation")
         data["gradation"] = Gradation(tuple(map(float, grading["sizes_mm"])),
@@ -173,9 +239,15 @@ class RunFolder:
         return ShearSettings(**data)
 
     def shape(self):
-        """The grains of the test (a `GrainShape` or `GrainMixture`), rebuilt from the folder: exactly from
-        ``parameters.json`` where it holds their definition, else (folders written by older odec) from the clump
-        templates beside it."""
+        """The grains of the test, rebuilt from the folder.
+
+        Exactly from ``parameters.json`` where it holds their definition, else (folders written by older odec) from
+        the clump templates beside it.
+
+        Returns
+        -------
+        GrainShape or GrainMixture
+        """
         shape = self.parameters["shape"]
         if "definition" in shape:
             return shape_from_record(shape["definition"])
@@ -199,16 +271,37 @@ class RunFolder:
         return GrainMixture(shape["name"], tuple(members), tuple(map(tuple, shares)))
 
     def screen(self):
-        """What the binary printed, by marker (`odec.liggghts.markers.ScreenRecord`)."""
+        """What the binary printed, by marker.
+
+        Returns
+        -------
+        ScreenRecord
+            Empty when there is no ``screen.txt``.
+        """
         path = self.path / "screen.txt"
         return parse_screen(path.read_text(errors="replace") if path.exists() else "")
 
     def read(self, shape=None):
-        """The finished test as a `ShearTestResult`, after checking that the run really completed: its status,
-        the binary's sentinel, no error, every grain inserted and none lost, a complete shear history.
+        """The finished test, after checking that the run really completed.
 
-        ``shape`` is the test's grain shape when the caller has it; by default the folder's own (:meth:`shape`).
-        Raises LiggghtsRunError or ParseError naming what is wrong.
+        The checks: its status, the binary's sentinel, no error, every grain inserted and none lost, a complete shear
+        history.
+
+        Parameters
+        ----------
+        shape : GrainShape or GrainMixture, optional
+            The test's grain shape when the caller has it; by default the folder's own (:meth:`shape`).
+
+        Returns
+        -------
+        ShearTestResult
+
+        Raises
+        ------
+        LiggghtsRunError
+            When the run did not complete, or lost or failed to insert grains.
+        ParseError
+            When an output is cut or inconsistent.
         """
         run_dir = self.path
         status = self.status

@@ -34,7 +34,29 @@ class Gradation:
 
     @classmethod
     def from_sizes(cls, sizes_mm, mass_fractions):
-        """Classes given directly; fractions are normalised to sum to 1."""
+        """A gradation given directly as size classes; the fractions are normalised to sum to 1.
+
+        Parameters
+        ----------
+        sizes_mm : sequence of float
+            Equivalent diameters (mm).
+        mass_fractions : sequence of float
+            Any positive weights.
+
+        Returns
+        -------
+        Gradation
+
+        Raises
+        ------
+        InputError
+            For a size or fraction that is not a positive number, or mismatched lengths.
+
+        Examples
+        --------
+        >>> Gradation.from_sizes([0.3, 0.45], [1, 3]).mass_fractions
+        (0.25, 0.75)
+        """
         fractions = np.asarray([positive_number("gradation mass fraction", f) for f in mass_fractions])
         return cls(tuple(float(s) for s in sizes_mm), tuple(float(f) for f in fractions / fractions.sum()))
 
@@ -44,6 +66,31 @@ class Gradation:
 
         ``classes`` equal-width classes in log size cover ``span`` standard deviations either side of the median.
         ``cu = 1`` gives a single size.
+
+        Parameters
+        ----------
+        d50_mm : float
+            Median size (mm).
+        cu : float
+            Uniformity coefficient D60 / D10 (>= 1).
+        classes : int, optional
+        span : float, optional
+            Standard deviations (of ln D) either side of the median.
+
+        Returns
+        -------
+        Gradation
+
+        Raises
+        ------
+        InputError
+            For a size <= 0, cu < 1 or classes < 1.
+
+        Examples
+        --------
+        >>> gradation = Gradation.from_d50_cu(0.375, 1.5)
+        >>> [round(size, 3) for size in gradation.sizes_mm]
+        [0.273, 0.32, 0.375, 0.439, 0.515]
         """
         d50 = positive_number("d50_mm", d50_mm)
         cu = positive_number("cu", cu)
@@ -65,8 +112,25 @@ class Gradation:
         return self.passing_size_mm(0.5)
 
     def passing_size_mm(self, fraction):
-        """Size (mm) that ``fraction`` of the mass is finer than, by log interpolation of the cumulative curve
-        through the classes' mid-points (the smallest or largest class beyond them)."""
+        """The size (mm) that ``fraction`` of the mass is finer than.
+
+        By log interpolation of the cumulative curve through the classes' mid-points (the smallest or largest class
+        beyond them).
+
+        Parameters
+        ----------
+        fraction : float
+            In [0, 1]; 0.5 gives D50, 0.1 gives D10.
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> round(Gradation.from_d50_cu(0.375, 1.5).passing_size_mm(0.5), 3)
+        0.375
+        """
         sizes = np.asarray(self.sizes_mm)
         order = np.argsort(sizes)
         cumulative = np.cumsum(np.asarray(self.mass_fractions)[order])
@@ -79,7 +143,24 @@ class Gradation:
         return self.passing_size_mm(0.6) / self.passing_size_mm(0.1)
 
     def number_fractions(self, volume_per_size3):
-        """Fractions by number of grains when a grain of size D has volume ``volume_per_size3 * D**3``."""
+        """Fractions by number of grains when a grain of size D has volume ``volume_per_size3 * D**3``.
+
+        Parameters
+        ----------
+        volume_per_size3 : float
+            The grain shape's volume at unit size (pi / 6 for spheres).
+
+        Returns
+        -------
+        ndarray
+            Summing to 1, one per class.
+
+        Examples
+        --------
+        >>> import math
+        >>> Gradation.from_sizes([1.0, 2.0], [0.5, 0.5]).number_fractions(math.pi / 6).round(4).tolist()
+        [0.8889, 0.1111]
+        """
         sizes = np.asarray(self.sizes_mm)
         counts = np.asarray(self.mass_fractions) / (volume_per_size3 * sizes ** 3)
         return counts / counts.sum()

@@ -76,19 +76,53 @@ class Protocol:
     sources: tuple = ()
 
     def settings_for(self, dimension):
+        """The protocol's `ShearSettings` fields for the ``dimension``-D test (a copy).
+
+        Parameters
+        ----------
+        dimension : {2, 3}
+
+        Returns
+        -------
+        dict
+        """
         return dict(self.settings.get(dimension, {}))
 
     def shear_for(self, dimension, rounded):
-        """Shear displacement (mm) for rounded (spheres, discs) or angular grains in the protocol's own box, or
-        None for the settings' default."""
+        """Shear displacement (mm) for rounded (spheres, discs) or angular grains in the protocol's own box.
+
+        Parameters
+        ----------
+        dimension : {2, 3}
+        rounded : bool
+
+        Returns
+        -------
+        float or None
+            None: the settings' default (a fraction of the box length).
+        """
         pair = self.shear_mm.get(dimension)
         if pair is None:
             return None
         return pair[0] if rounded else pair[1]
 
     def shear_for_box(self, dimension, rounded, length_mm):
-        """The protocol's shear displacement (mm) for a box ``length_mm`` long: its own box's distance, scaled so
-        that any box is sheared the same fraction of its length (None: the settings' default)."""
+        """The protocol's shear displacement (mm) for a box ``length_mm`` long.
+
+        Its own box's distance, scaled so that any box is sheared the same fraction of its length.
+
+        Parameters
+        ----------
+        dimension : {2, 3}
+        rounded : bool
+        length_mm : float
+            The box length (mm).
+
+        Returns
+        -------
+        float or None
+            None: the settings' default.
+        """
         shear = self.shear_for(dimension, rounded)
         if shear is None:
             return None

@@ -59,7 +59,12 @@ class Setting:
         return self.key or self.name
 
     def describe(self):
-        """The allowed values, in words: "in [0, 10]", "> 0", "one of 'hertz', 'hooke/stiffness'"."""
+        """The allowed values, in words: "in [0, 10]", "> 0", "one of 'hertz', 'hooke/stiffness'".
+
+        Returns
+        -------
+        str
+        """
         parts = []
         if self.choices:
             parts.append("one of " + ", ".join(map(repr, self.choices)))
@@ -265,6 +270,13 @@ class ShearSettings:
                 else DEFAULT_SHEAR_FRACTION * self.box_length_mm)
 
     def as_dict(self):
+        """The settings as a JSON-ready dict (hashed into the run key): every field, the gradation as lists, and the
+        shear displacement (mm).
+
+        Returns
+        -------
+        dict
+        """
         data = asdict(self)
         data["gradation"] = {"sizes_mm": list(self.gradation.sizes_mm),
                              "mass_fractions": list(self.gradation.mass_fractions)}

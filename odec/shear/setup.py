@@ -203,7 +203,12 @@ class SampleSize:
         return self.width_ratio >= ASTM_D3080_WIDTH_RATIO and self.height_ratio >= ASTM_D3080_THICKNESS_RATIO
 
     def describe(self):
-        """One line: the ratios, and what ASTM D3080 asks when they fall short."""
+        """One line: the ratios, and what ASTM D3080 asks when they fall short.
+
+        Returns
+        -------
+        str
+        """
         text = (f"sample {self.width_mm:.3g} mm wide and about {self.height_mm:.2g} mm high, "
                 f"{self.width_ratio:.1f} and {self.height_ratio:.1f} times its largest grain "
                 f"({self.largest_grain_mm:.3g} mm long)")
@@ -416,6 +421,16 @@ class ShearInputSet:
     parameters: dict
 
     def write(self, directory):
+        """Write the files into ``directory`` (created if missing).
+
+        Parameters
+        ----------
+        directory : path
+
+        Returns
+        -------
+        path
+        """
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         for name, text in self.files.items():
