@@ -204,7 +204,10 @@ def _print_series(name, series):
         elif not test.summary.peak_reached:
             print(f"warning: {where}: the shear stress was still rising when the test stopped; its "
                   f"maximum is a lower bound of the peak (shear further: --shear-mm)", file=sys.stderr)
-    print(series.table.drop(columns=["run_dir", "rejected_because"]).round(3).to_string(index=False))
+    table = series.table.drop(columns=["run_dir", "rejected_because"])
+    if table["void_ratio_target"].isna().all():  # no target void ratio: nothing to show in its columns
+        table = table.drop(columns=["void_ratio_target", "void_ratio_reached"])
+    print(table.round(3).to_string(index=False))
     good = [t for t in series.tests if t.accepted]
     bound = not all(t.summary.peak_reached for t in good)
     peak = (f"phi at the maximum >= {env.phi_peak_deg:.1f} deg (peak not reached in "

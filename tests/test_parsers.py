@@ -84,3 +84,25 @@ def test_stage_costs_sum_loops_per_odec_stage():
     assert list(costs["steps"]) == [1, 100, 400, 400]
     assert list(costs["seconds"]) == [0.5, 2.0, 4.0, 4.0]
     assert list(costs["atom_steps"]) == [10, 1000, 200 * 10 + 200 * 9, 3600]
+
+
+def test_screen_record_keeps_the_steps_of_a_preparation_to_a_target_void_ratio():
+    from odec.liggghts.markers import parse_screen
+
+    record = parse_screen("ODEC_CONSOLIDATED stage=preparation steady=1 zplaten=0.002\n"
+                          "ODEC_STAGE densify\n"
+                          "ODEC_DENSITY mu=0.25 e=0.71 target=0.65 steady=1\n"
+                          "ODEC_DENSITY mu=0.225 e=0.69 target=0.65 steady=1\n"
+                          "ODEC_DENSIFIED mu=0.225 e=0.69 target=0.65\n")
+    assert [step["mu"] for step in record.densification] == ["0.25", "0.225", "0.225"]
+    assert record.stages == (("densify", {}),) and record.consolidations[0]["stage"] == "preparation"
+    assert parse_screen("ODEC_STAGE shear steps=10\n").densification == ()
+
+
+def test_screen_record_says_where_a_shear_that_stops_after_its_peak_stopped():
+    from odec.liggghts.markers import parse_screen
+
+    record = parse_screen("ODEC_STAGE shear steps=4000 from=100\n"
+                          "ODEC_SHEAR_STOPPED early=1 travelled=0.0004 tau_max=51000.0 at=0.0002\n")
+    assert record.shear_stop == {"early": "1", "travelled": "0.0004", "tau_max": "51000.0", "at": "0.0002"}
+    assert parse_screen("ODEC_STAGE shear steps=4000\n").shear_stop is None

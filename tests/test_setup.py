@@ -123,3 +123,61 @@ def test_gradation_cu_and_the_plain_statement_on_a_sample_gradation():
     other = gradation_statement(daytona, 0.375, 1.5)
     assert "does not use Daytona Beach's own gradation (D50 0.13 mm, Cu 1.88) but D50 0.375 mm, Cu 1.5" in other
     assert "no recorded gradation" in gradation_statement({"name": "x", "d50_mm": None, "cu": None}, 0.3, 1.2)
+
+
+def test_a_target_void_ratio_adds_the_densification_stage_and_leaves_other_runs_as_they_were():
+    from dataclasses import replace
+
+    from odec.shear.setup import DENSITY_FRICTION_STEP, run_key
+
+    plain = ShearSettings()
+    target = replace(plain, target_void_ratio=0.62)
+    before, after = make_input_set(plain, GrainShape.sphere()), make_input_set(target, GrainShape.sphere())
+    assert "density.in" not in before.files and "include         density.in" not in before.files["in.shear"]
+    assert "target_void_ratio" not in before.parameters["settings"]  # so the keys of runs without one stay
+    assert "density.in" in after.files
+    script = after.files["in.shear"].splitlines()
+    at = script.index("include         density.in")
+    assert script[at - 1].startswith('print           "ODEC_CONSOLIDATED stage=preparation')
+    assert script[at + 2] == "include         friction.in"  # the test's friction comes after the densification
+    variables = dict(line.split()[1::2] for line in after.files["params.in"].splitlines()
+                     if line.startswith("variable"))
+    assert float(variables["e_target"]) == 0.62 and float(variables["mu_start"]) == plain.preparation_friction
+    assert float(variables["mu_step"]) == DENSITY_FRICTION_STEP
+    assert math.isclose(float(variables["solid_estimate"]), derive(plain, GrainShape.sphere()).solid_volume_m3)
+    assert after.parameters["settings"]["target_void_ratio"] == 0.62
+    assert run_key(target, GrainShape.sphere()) != run_key(plain, GrainShape.sphere())
+    two_d = replace(ShearSettings(dimension=2, grains=120, box_length_mm=5.0), target_void_ratio=0.2)
+    variables = dict(line.split()[1::2] for line in make_input_set(two_d, GrainShape.disc()).files["params.in"]
+                     .splitlines() if line.startswith("variable"))
+    assert float(variables["solid_span"]) == 5.0e-3  # quasi-2D: areas over the box length
+
+
+def test_a_target_void_ratio_needs_a_preparation_friction_no_higher_than_the_test_friction():
+    with pytest.raises(InputError, match="preparation_friction .0.8.* must not exceed the test's friction .0.5."):
+        ShearSettings(target_void_ratio=0.6, preparation_friction=0.8, friction=0.5)
+    ShearSettings(target_void_ratio=0.6, preparation_friction=0.5, friction=0.5)
+
+
+def test_a_shear_that_stops_after_its_peak_runs_in_whole_chunks_and_leaves_other_runs_as_they_were():
+    from dataclasses import replace
+
+    from odec.shear.setup import STOP_CHUNKS
+
+    plain = ShearSettings()
+    stopping = replace(plain, stop_after_peak=True)
+    before, after = make_input_set(plain, GrainShape.sphere()), make_input_set(stopping, GrainShape.sphere())
+    assert "shear_stop.in" not in before.files and "stop_after_peak" not in before.parameters["settings"]
+    assert "run             ${nshear}" in before.files["in.shear"]
+    assert "run             ${nshear}" not in after.files["in.shear"]
+    assert "include         shear_stop.in" in after.files["in.shear"]
+    variables = dict(line.split()[1::2] for line in after.files["params.in"].splitlines()
+                     if line.startswith("variable"))
+    derived = derive(plain, GrainShape.sphere())
+    chunk, chunks = int(variables["stop_chunk"]), int(variables["stop_max_chunks"])
+    assert chunk % derived.history_every == 0  # the chunk average spans whole history intervals
+    assert chunk * chunks <= derived.shear_steps < chunk * (chunks + 1)
+    assert chunks == STOP_CHUNKS
+    both = replace(stopping, target_void_ratio=0.6)
+    script = make_input_set(both, GrainShape.sphere()).files["in.shear"]
+    assert "include         density.in" in script and "include         shear_stop.in" in script

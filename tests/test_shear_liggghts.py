@@ -9,6 +9,7 @@ import pytest
 
 from odec.errors import LiggghtsRunError
 from odec.liggghts.parsers import parse_dump_custom, parse_fix_print
+from odec.shear.folder import RunFolder
 from odec.shear.gradation import Gradation
 from odec.shear.run import load_shape, read_shear_test, run_shear_test
 from odec.shear.series import run_shear_series
@@ -164,3 +165,42 @@ def test_a_series_given_again_resumes_instead_of_running_again(sphere_series, ca
     assert [t.summary.tau_peak_kpa for t in again] == [t.summary.tau_peak_kpa for t in series.tests]
     assert {t.run_dir: json.loads((t.run_dir / "run.json").read_text())["attempt"] for t in again} == attempts
     assert all(t.run_dir.parent == out / "runs" for t in again)
+
+
+def test_a_sample_prepared_to_a_target_void_ratio_reaches_it_or_says_it_did_not(tmp_path):
+    # 800 spheres in the default box: lowering the friction from 0.5 to 0 takes the void ratio from about 0.71
+    # to 0.58 in steps of at most 0.014, so a target between them is met within 0.02
+    shape, _ = load_shape("spheres")
+    settings = ShearSettings(sigma_kpa=100.0, grains=800, preparation_friction=0.5, target_void_ratio=0.65,
+                             shear_displacement_mm=0.05, history_rows=60)
+    test = run_shear_test(settings, shape, tmp_path / "dense")
+    assert test.void_ratio_reached and abs(test.consolidated.void_ratio - 0.65) <= 0.02, test.consolidated
+    assert test.accepted and test.row()["void_ratio_target"] == 0.65
+    steps = RunFolder(tmp_path / "dense").screen().densification
+    frictions = [float(step["mu"]) for step in steps]
+    assert frictions[0] == 0.5 and frictions == sorted(frictions, reverse=True) and 0.0 < frictions[-1] < 0.5
+    # it stopped at the first step at or below the target plus 0.005; the last line says where it ended
+    assert float(steps[-3]["e"]) > 0.655 >= float(steps[-2]["e"]) and steps[-1]["e"] == steps[-2]["e"]
+    # a target looser than the preparation friction packs is not reached, and the test says so
+    loose = ShearSettings(sigma_kpa=100.0, seed=5, preparation_friction=0.5, target_void_ratio=1.5, **TINY)
+    test = run_shear_test(loose, shape, tmp_path / "loose")
+    assert test.void_ratio_reached is False and not test.accepted
+    assert "from its target 1.5 (allowed 0.02)" in test.rejection
+    assert len(RunFolder(tmp_path / "loose").screen().densification) == 2  # the first estimate, then the end
+
+
+def test_a_shear_that_stops_after_its_peak_is_the_full_shear_cut_short(tmp_path):
+    shape, _ = load_shape("spheres")
+    base = dict(TINY, grains=150, box_length_mm=2.2, box_width_mm=2.2, history_rows=200,
+                shear_displacement_mm=0.88)  # 0.4 of the box length
+    full = run_shear_test(ShearSettings(sigma_kpa=100.0, seed=1, **base), shape, tmp_path / "full")
+    cut = run_shear_test(ShearSettings(sigma_kpa=100.0, seed=1, stop_after_peak=True, **base), shape,
+                         tmp_path / "cut")
+    stop = RunFolder(tmp_path / "cut").screen().shear_stop
+    assert stop["early"] == "1" and cut.summary.peak_reached
+    rows = len(cut.history)
+    assert rows < 0.8 * len(full.history)  # it stopped well before the end
+    assert cut.row()["sheared_mm"] < 0.8 * full.row()["sheared_mm"]
+    # chunks continue one run (no set-up between them): the curve so far is the full run's, bit for bit
+    assert cut.history.equals(full.history.iloc[:rows].reset_index(drop=True))
+    assert cut.summary.tau_peak_kpa == full.summary.tau_peak_kpa

@@ -5,6 +5,10 @@ The scripts in ``liggghts_templates/`` print, besides LIGGGHTS' own output:
 - ``ODEC_STAGE name k=v ...``: a stage begins (insert, settle, approach, consolidate, shear);
 - ``ODEC_CONSOLIDATING ferr=.. force_tol=.. ke_ratio=.. ke_tol=..``: the consolidation criteria, as it goes;
 - ``ODEC_CONSOLIDATED stage=preparation|test steady=0|1 ...``: a consolidation ended, steadily or not;
+- ``ODEC_DENSITY mu=.. e=.. target=.. steady=..``: a step of the preparation to a target void ratio (the friction
+  it consolidated at and the void ratio it reached), and ``ODEC_DENSIFIED`` when that preparation ended;
+- ``ODEC_SHEAR_STOPPED early=0|1 travelled=..``: a shear that stops after its peak ended, early or at its full
+  displacement;
 - ``ODEC_RUN_COMPLETE inserted=.. atoms=.. lost=.. ...``: the sentinel, the script's last line.
 
 LIGGGHTS itself prints ``inserted N particle templates`` when grains are inserted, and ``ERROR...`` lines.
@@ -20,6 +24,8 @@ THERMO_ROW = re.compile(r"^\s*(\d+)\s+\d+\s")  # thermo rows start with step, at
 STAGE = re.compile(r"^ODEC_STAGE (\w+)(.*)$")
 CONSOLIDATING = re.compile(r"^ODEC_CONSOLIDATING ferr=(\S+) force_tol=(\S+) ke_ratio=(\S+) ke_tol=(\S+)")
 CONSOLIDATED = re.compile(r"^ODEC_CONSOLIDATED (.*)$")
+DENSITY = re.compile(r"^ODEC_DENSI(?:TY|FIED) (.*)$")
+SHEAR_STOPPED = re.compile(r"^ODEC_SHEAR_STOPPED (.*)$")
 INSERTED = re.compile(r"inserted (\d+) particle templates")
 FIELD = re.compile(r"(\w+)=(\S+)")
 
@@ -50,7 +56,8 @@ class ScreenRecord:
 
     ``errors``: LIGGGHTS' ``ERROR`` lines; ``stages``: (name, fields) of each ``ODEC_STAGE``; ``consolidations``:
     the fields of each ``ODEC_CONSOLIDATED``; ``inserted``: the counts of each insertion; ``sentinel``: the
-    sentinel's fields, or None when it was never printed.
+    sentinel's fields, or None when it was never printed; ``densification``: the fields of each ``ODEC_DENSITY``
+    and ``ODEC_DENSIFIED`` line, in order; ``shear_stop``: the fields of ``ODEC_SHEAR_STOPPED``, or None.
     """
 
     errors: tuple = ()
@@ -59,6 +66,8 @@ class ScreenRecord:
     inserted: tuple = ()
     sentinel: dict | None = None
     extra: dict = field(default_factory=dict)
+    densification: tuple = ()
+    shear_stop: dict | None = None
 
     @property
     def complete(self):
@@ -94,7 +103,7 @@ def parse_screen(text):
     >>> parse_screen("ERROR: Lost atoms: original 800 current 799\n").errors
     ('ERROR: Lost atoms: original 800 current 799',)
     """
-    errors, stages, consolidations, inserted, sentinel = [], [], [], [], None
+    errors, stages, consolidations, inserted, sentinel, densification, shear_stop = [], [], [], [], None, [], None
     for line in text.splitlines():
         if line.lstrip().startswith("ERROR"):
             errors.append(line.strip())
@@ -110,7 +119,16 @@ def parse_screen(text):
         if match:
             consolidations.append(fields_of(match.group(1)))
             continue
+        match = DENSITY.match(line)
+        if match:
+            densification.append(fields_of(match.group(1)))
+            continue
+        match = SHEAR_STOPPED.match(line)
+        if match:
+            shear_stop = fields_of(match.group(1))
+            continue
         match = INSERTED.search(line)
         if match:
             inserted.append(int(match.group(1)))
-    return ScreenRecord(tuple(errors), tuple(stages), tuple(consolidations), tuple(inserted), sentinel)
+    return ScreenRecord(tuple(errors), tuple(stages), tuple(consolidations), tuple(inserted), sentinel,
+                        densification=tuple(densification), shear_stop=shear_stop)

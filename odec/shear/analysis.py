@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError, ParseError
+from .settings import VOID_RATIO_TOLERANCE
 
 RESIDUAL_FRACTION = 0.2  # residual strength: mean over the last 20 % of the shear displacement
 # A peak is reached when the (smoothed) maximum is followed by a drop of PEAK_DROP of itself within the rest of
@@ -195,11 +196,12 @@ def strength_summary(history):
     )
 
 
-def acceptance(summary, *, sigma_target_kpa, steady):
+def acceptance(summary, *, sigma_target_kpa, steady, void_ratio=None, void_ratio_target=None):
     """Why a test may not enter a friction envelope: ``""`` when it may, else the reasons (``; ``-joined).
 
-    A test is refused when its consolidation missed its force and kinetic-energy criteria, or when the mean normal
-    stress measured while it sheared strays more than 2 % from its target.
+    A test is refused when its consolidation missed its force and kinetic-energy criteria, when the mean normal
+    stress measured while it sheared strays more than 2 % from its target, or, when it was prepared to a target
+    void ratio, when its consolidated void ratio is more than 0.02 from that target.
 
     Parameters
     ----------
@@ -209,6 +211,10 @@ def acceptance(summary, *, sigma_target_kpa, steady):
         The normal stress it was run at (kPa).
     steady : bool
         Whether its consolidation met its criteria.
+    void_ratio : float, optional
+        Its void ratio after consolidation.
+    void_ratio_target : float, optional
+        The void ratio it was prepared to, if any.
 
     Returns
     -------
@@ -221,6 +227,8 @@ def acceptance(summary, *, sigma_target_kpa, steady):
     'normal stress 195.0 kPa is -2.5 % off its target 200 kPa (allowed 2 %)'
     >>> acceptance(summary, sigma_target_kpa=196.0, steady=True)
     ''
+    >>> acceptance(summary, sigma_target_kpa=196.0, steady=True, void_ratio=0.655, void_ratio_target=0.62)
+    'void ratio 0.655 is 0.035 from its target 0.62 (allowed 0.02)'
     """
     reasons = []
     if not steady:
@@ -229,6 +237,9 @@ def acceptance(summary, *, sigma_target_kpa, steady):
     if not abs(error) <= SIGMA_TOLERANCE:
         reasons.append(f"normal stress {summary.sigma_mean_kpa:.1f} kPa is {100 * error:+.1f} % off its target "
                        f"{sigma_target_kpa:g} kPa (allowed {100 * SIGMA_TOLERANCE:g} %)")
+    if void_ratio_target is not None and not abs(void_ratio - void_ratio_target) <= VOID_RATIO_TOLERANCE:
+        reasons.append(f"void ratio {void_ratio:.3f} is {abs(void_ratio - void_ratio_target):.3f} from its target "
+                       f"{void_ratio_target:g} (allowed {VOID_RATIO_TOLERANCE:g})")
     return "; ".join(reasons)
 
 

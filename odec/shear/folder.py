@@ -27,7 +27,7 @@ from ..liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_pr
 from ..liggghts.profile import judge_run
 from . import analysis
 from .gradation import Gradation
-from .settings import ShearSettings
+from .settings import VOID_RATIO_TOLERANCE, ShearSettings
 from .setup import make_input_set, run_key
 
 @dataclass
@@ -41,11 +41,20 @@ class ShearTestResult:
     history: pd.DataFrame
     run_dir: Path
     steady: bool = True  # consolidation met its force and kinetic-energy criteria before the chunk budget ran out
+    void_ratio_target: float | None = None  # the void ratio it was prepared to, if any
 
     @property
     def rejection(self):
         """Why this test may not enter an envelope ("" when it may): see `analysis.acceptance`."""
-        return analysis.acceptance(self.summary, sigma_target_kpa=self.sigma_kpa, steady=self.steady)
+        return analysis.acceptance(self.summary, sigma_target_kpa=self.sigma_kpa, steady=self.steady,
+                                   void_ratio=self.consolidated.void_ratio, void_ratio_target=self.void_ratio_target)
+
+    @property
+    def void_ratio_reached(self):
+        """Whether the consolidated void ratio is within 0.02 of its target (None without a target)."""
+        if self.void_ratio_target is None:
+            return None
+        return abs(self.consolidated.void_ratio - self.void_ratio_target) <= VOID_RATIO_TOLERANCE
 
     @property
     def accepted(self):
@@ -64,10 +73,13 @@ class ShearTestResult:
             "tau_peak_kpa": self.summary.tau_peak_kpa,
             "tau_residual_kpa": self.summary.tau_residual_kpa,
             "displacement_at_peak_mm": self.summary.displacement_at_peak_mm,
+            "sheared_mm": float(self.history["shear_displacement_mm"].iloc[-1]),
             "sigma_measured_kpa": self.summary.sigma_mean_kpa,
             "dz_final_mm": self.summary.dz_final_mm,
             "dilation_angle_deg": self.summary.dilation_angle_deg,
             "void_ratio_consolidated": self.consolidated.void_ratio,
+            "void_ratio_target": self.void_ratio_target,
+            "void_ratio_reached": self.void_ratio_reached,
             "void_ratio_final": self.final.void_ratio,
             "coordination_consolidated": self.consolidated.coordination_number,
             "coordination_final": self.final.coordination_number,
@@ -325,7 +337,8 @@ class RunFolder:
             if len(frames) != 1:
                 raise ParseError(f"{run_dir / name} holds {len(frames)} frames, not 1")
             dumps[name] = frames[0]
-        _check_history(raw, dumps["consolidated.dump"].step, dumps["final.dump"].step, params, run_dir)
+        _check_history(raw, dumps["consolidated.dump"].step, dumps["final.dump"].step, params, run_dir,
+                       stopped=screen.shear_stop)
         history = analysis.shear_history(raw, length_m=L, width_m=W, area_shrinks=v.get("area_shrink", 1) == 1)
         summary = analysis.strength_summary(history)
         states, frames = [], []
@@ -357,15 +370,28 @@ class RunFolder:
                 raise LiggghtsRunError(f"a sphere left the plane of the layer by {drift:.3g} m during shearing "
                                        f"(allowed {limit:.3g} m, 1e-3 D50)", run_dir)
         return ShearTestResult(params["settings"]["sigma_kpa"], summary, states[0], states[1], history, run_dir,
-                               steady=screen.test_consolidation_steady)
+                               steady=screen.test_consolidation_steady,
+                               void_ratio_target=params["settings"].get("target_void_ratio"))
 
 
-def _check_history(raw, start_step, end_step, params, run_dir):
+def _check_history(raw, start_step, end_step, params, run_dir, *, stopped=None):
     """The shear history must hold exactly the rows ``fix print`` writes: one per multiple of its interval after the
-    consolidated state up to the final one. A history cut short, or with a row missing, is refused."""
+    consolidated state up to the final one. A history cut short, or with a row missing, is refused.
+
+    A shear that stops after its peak (``stop_after_peak``) runs whole chunks up to its full displacement, and must
+    have said where it stopped (``stopped``, the ``ODEC_SHEAR_STOPPED`` fields)."""
     every = params["derived"]["history_every"]
-    if end_step - start_step != params["derived"]["shear_steps"]:
-        raise ParseError(f"{run_dir}: the final dump is {end_step - start_step} steps after the consolidated one, "
+    variables = params["liggghts_variables"]
+    steps_run = end_step - start_step
+    if params["settings"].get("stop_after_peak"):
+        chunk, chunks = variables["stop_chunk"], variables["stop_max_chunks"]
+        if stopped is None:
+            raise ParseError(f"{run_dir}: a shear that stops after its peak never said where it stopped")
+        if steps_run <= 0 or steps_run % chunk or steps_run > chunk * chunks:
+            raise ParseError(f"{run_dir}: the final dump is {steps_run} steps after the consolidated one, not a "
+                             f"whole number of {chunk}-step chunks up to {chunk * chunks}")
+    elif steps_run != params["derived"]["shear_steps"]:
+        raise ParseError(f"{run_dir}: the final dump is {steps_run} steps after the consolidated one, "
                          f"not the {params['derived']['shear_steps']} shear steps")
     expected = np.arange((start_step // every + 1) * every, end_step + 1, every)
     steps = raw["step"].to_numpy() if "step" in raw else np.array([])

@@ -26,6 +26,7 @@ CONTACT_MODELS = ("hertz", "hooke/stiffness")
 NORMAL_LOADS = ("stress", "force")
 MIN_HEIGHT_GRAINS = 2  # a sample lower than two median grains has no shear plane through grains
 DEFAULT_SHEAR_FRACTION = 0.4  # shear displacement / box length when none is given
+VOID_RATIO_TOLERANCE = 0.02  # a test prepared to a target void ratio must end its consolidation this close to it
 _PROTOCOL_NAME = re.compile(r"[a-z][a-z0-9_-]{0,31}")
 
 
@@ -219,6 +220,16 @@ class ShearSettings:
         "stress", kind=str, choices=NORMAL_LOADS, option="--normal-load", table="loading",
         help="stress: the servo holds sigma on the shrinking shear plane W (L - d); force: the constant vertical "
              "force sigma L W, stresses over the nominal area (the dissertation's)")
+    target_void_ratio: float | None = _setting(
+        None, kind=float, above=0.0, high=5.0, optional=True, option="--target-void-ratio", table="loading",
+        derived="the void ratio the preparation friction gives",
+        help="void ratio to prepare the sample to (within 0.02; quasi-2D: of areas), by lowering the grains' "
+             "friction from preparation_friction in steps, each followed by a consolidation")
+    stop_after_peak: bool = _setting(
+        False, kind=bool, option="--stop-after-peak", table="loading",
+        help="end the shear once the peak has passed: when the shear stress (mean over 1/40 of the path) has not "
+             "risen 1 % above its maximum over the last quarter of the path travelled, after at least 0.1 of the box "
+             "length; the shear displacement is then the most it shears")
 
     def __post_init__(self):
         for name, setting in SETTINGS.items():
@@ -231,6 +242,11 @@ class ShearSettings:
             raise InputError(f"youngs_modulus_pa must lie in [5e6, 1e9] Pa for LIGGGHTS, got {self.youngs_modulus_pa!r}")
         if not isinstance(self.gradation, Gradation):
             raise InputError("gradation must be a Gradation")
+        if self.target_void_ratio is not None and self.preparation_friction > self.friction:
+            raise InputError(f"target_void_ratio densifies the sample by lowering the friction from "
+                             f"preparation_friction ({self.preparation_friction:g}), which must not exceed the "
+                             f"test's friction ({self.friction:g}): a sample packed at a higher friction than "
+                             f"it is sheared at collapses when the test's friction is set")
         self._check_sample_fits_box()
 
     def _check_sample_fits_box(self):
@@ -281,6 +297,11 @@ class ShearSettings:
         data["gradation"] = {"sizes_mm": list(self.gradation.sizes_mm),
                              "mass_fractions": list(self.gradation.mass_fractions)}
         data["shear_displacement_mm"] = self.shear_mm
+        # added later than the others: runs that do not use them keep their keys
+        if data["target_void_ratio"] is None:
+            del data["target_void_ratio"]
+        if not data["stop_after_peak"]:
+            del data["stop_after_peak"]
         return data
 
 

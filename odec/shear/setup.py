@@ -41,6 +41,21 @@ APPROACH_SPEED = 0.5  # m/s, platen approach onto the settled grains
 # smaller than this rebuilds the lists every few steps (measured: 3x slower for the Daytona clump at 0.026).
 SKIN_FRACTION = 0.1
 PREP_GRAVITY = 200.0 * 9.81  # m/s2, only while the grains settle before the servo takes over
+# Preparation to a target void ratio (density.in): the grains' friction is lowered in steps of this much from the
+# preparation friction, each step followed by a consolidation under the servo, until the void ratio is at most the
+# target plus DENSITY_STOP_MARGIN. A step of 0.025 lowers the void ratio of a sphere sample by about 0.005
+# (docs/shear.md), well inside the 0.02 the test must end within.
+DENSITY_FRICTION_STEP = 0.025
+DENSITY_STOP_MARGIN = 0.005
+# Shear until the peak has passed (shear_stop.in, when stop_after_peak): chunks of 1/STOP_CHUNKS of the shear path;
+# a new maximum of the chunk-averaged shear stress counts when it is STOP_RISE above the last; the shear ends when
+# the last counted maximum lies STOP_QUARTER of the path travelled behind, after at least STOP_MIN_FRACTION of the
+# box length. The curve then passes odec's peak test (analysis.peak_state): its maximum lies more than 10 % of the
+# path before the end and it has dropped, or flattened, since.
+STOP_CHUNKS = 40
+STOP_RISE = 0.01
+STOP_QUARTER = 0.25
+STOP_MIN_FRACTION = 0.1
 
 
 def rayleigh_time(radius_m, density, youngs_modulus_pa, poisson_ratio):
@@ -524,13 +539,19 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         # quasi-2D discs are plain spheres whose out-of-plane force is zeroed (fix setforce, see the template)
         "planar": int(two_d and shape.is_sphere),
     }
+    if settings.target_void_ratio is not None:  # only then: the inputs (and keys) of other runs stay the same
+        params.update(_density_variables(settings, shape, d, L, W))
+    if settings.stop_after_peak:  # likewise
+        params.update(_stop_variables(settings, d, L))
     files = {
-        "in.shear": template_text("shear3d.in"),
+        "in.shear": _script(settings),
         "params.in": "# odec: parameters of this run (SI units). Generated; edit in.shear's logic, not these.\n"
         + _variables(params),
         "contact.in": _contact_text(settings, shape),
         "friction.in": _friction_text(settings.friction, settings.wall_friction),
         "consolidate.in": template_text("consolidate.in"),
+        **({"density.in": template_text("density.in")} if settings.target_void_ratio is not None else {}),
+        **({"shear_stop.in": template_text("shear_stop.in")} if settings.stop_after_peak else {}),
         "particles.in": _particles_text(settings, shape, seeds),
         "platen.stl": stl.format_ascii_stl(stl.plate(-L / 2, L / 2, -W / 2, W / 2, 0.0), "platen"),
         "walls.in": _walls_text(two_d),
@@ -574,6 +595,56 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     }
     files["parameters.json"] = json.dumps(parameters, indent=2, sort_keys=True) + "\n"
     return ShearInputSet(files=files, parameters=parameters)
+
+
+def _script(settings):
+    """The main script: the template, with the densification stage (``density.in``) after the preparation's
+    consolidation when the test has a target void ratio, and the shear in chunks that stop after the peak
+    (``shear_stop.in``) when it asks for that. Tests without either get the template as it is."""
+    script = template_text("shear3d.in")
+    if settings.target_void_ratio is not None:
+        line = _one_line(script, 'print           "ODEC_CONSOLIDATED stage=preparation')
+        script = script.replace(line, line + "include         density.in\n")
+    if settings.stop_after_peak:
+        script = script.replace(_one_line(script, "run             ${nshear}"), "include         shear_stop.in\n")
+    return script
+
+
+def _one_line(script, start):
+    """The one whole line (with its newline) of ``script`` that starts with ``start``."""
+    lines = [line for line in script.splitlines(keepends=True) if line.startswith(start)]
+    if len(lines) != 1:
+        raise RuntimeError(f"shear3d.in: {len(lines)} lines start with {start!r}, expected one")
+    return lines[0]
+
+
+def _stop_variables(settings, derived, length_m):
+    """The LIGGGHTS variables of a shear that stops after the peak (``shear_stop.in``): chunks of whole history
+    intervals, 1/STOP_CHUNKS of the path each, and the stop rule's thresholds."""
+    window = max(1, settings.history_rows // STOP_CHUNKS)
+    chunk = window * derived.history_every
+    return {"stop_chunk": chunk, "stop_window": window, "stop_max_chunks": max(1, derived.shear_steps // chunk),
+            "stop_min_disp": STOP_MIN_FRACTION * length_m, "stop_rise": STOP_RISE, "stop_quarter": STOP_QUARTER}
+
+
+def _density_variables(settings, shape, derived, length_m, width_m):
+    """The LIGGGHTS variables of the densification stage: the target, where to stop, the friction steps and the
+    grains' expected solid volume (3D, m3) or area (quasi-2D, m2) with the span it is spread over (m2 or m).
+
+    The solid estimate is the grains' count times their mean volume by number; LIGGGHTS inserts each size class's
+    share within a grain or two, so it is within 1 % of the inserted grains' (measured on 75 3D tests of 200 to
+    6400 grains: 0.993 to 1.002). The test's void ratio is then measured exactly from its dump and checked against
+    the target."""
+    sizes = np.asarray(settings.gradation.sizes_mm) * 1e-3
+    fractions = settings.gradation.number_fractions(shape.volume)
+    if settings.dimension == 2:
+        solid, span = settings.grains * float(np.sum(fractions * shape.area_unit * sizes ** 2)), length_m
+    else:
+        solid, span = derived.solid_volume_m3, length_m * width_m
+    return {"e_target": float(settings.target_void_ratio),
+            "e_stop": float(settings.target_void_ratio) + DENSITY_STOP_MARGIN,
+            "solid_estimate": float(solid), "solid_span": float(span), "mu_start": float(settings.preparation_friction),
+            "mu_step": DENSITY_FRICTION_STEP, "mu_wall": float(settings.wall_friction)}
 
 
 def default_gap_mm(settings, shape):
