@@ -1,0 +1,78 @@
+"""Rewrite the tables of the sample-size study (docs/validation/rev/README.md, between its ``<!-- NAME -->``
+markers) from the committed ``angles.csv`` and ``results.csv`` of each study in docs/validation/rev/NAME/.
+
+    .venv/bin/python scripts/size_summary.py
+
+Each table has one row per sample size: the box (3D: its length; quasi-2D: the layer's length), the sample's width
+(2D: length) and height per longest largest grain, phi peak as mean and Student-t 95 % interval over the
+assemblies ("≥" when some maximum was still rising), the angle of each assembly, the tests done of those planned and
+how many were rejected, the peaks not reached, the mean consolidated void ratio and the mean LIGGGHTS time per test.
+A size whose grid is not complete says so instead of printing an angle. The prose around the tables is not touched.
+"""
+
+import math
+import re
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from odec.campaigns.plan import plan_campaign  # noqa: E402
+from odec.campaigns.spec import load_campaign  # noqa: E402
+
+STUDIES = {"spheres-3d": "workflows/size/spheres-3d.toml", "daytona-3d": "workflows/size/daytona-3d.toml",
+           "discs-2d": "workflows/size/discs-2d.toml"}
+PAGE = REPO / "docs" / "validation" / "rev" / "README.md"
+
+
+def box_lengths_mm(workflow):
+    """The box (3D) or layer (2D) length of each sample size of a size-study campaign, {grains: mm}."""
+    campaign = load_campaign(REPO / workflow)
+    return {run.grains: run.settings.box_length_mm for run in plan_campaign(campaign)}
+
+
+def size_table(name, workflow):
+    """The Markdown table of one study, as a list of lines."""
+    folder = PAGE.parent / name
+    angles = pd.read_csv(folder / "angles.csv").sort_values("grains")
+    results = pd.read_csv(folder / "results.csv")
+    lengths = box_lengths_mm(workflow)
+    two_d = int(angles["dimension"].iloc[0]) == 2
+    lines = [f"| grains | {'layer length' if two_d else 'box'} (mm) | {'length' if two_d else 'width'} / height per "
+             "largest grain | φ peak (°, mean ± 95 % CI) | per assembly (°) | tests done of planned (rejected) | "
+             "peaks not reached | void ratio consolidated | LIGGGHTS s per test |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for row in angles.itertuples():
+        done = results[results["grains"] == row.grains]
+        complete = len(done) >= row.tests_planned
+        if complete and math.isfinite(row.phi_peak_mean_deg):
+            bound = "" if row.peaks_not_reached == 0 else "≥ "
+            ci = f" ± {row.phi_peak_ci95_deg:.1f}" if math.isfinite(row.phi_peak_ci95_deg) else ""
+            phi, per = f"{bound}{row.phi_peak_mean_deg:.1f}{ci}", row.per_assembly_phi_peak_deg
+        else:
+            phi, per = "incomplete: not compared", ""
+        seconds = done["liggghts_seconds"].mean()
+        lines.append(f"| {row.grains} | {lengths[row.grains]:.2f} | {row.width_per_largest_grain:.1f} / "
+                     f"{row.height_per_largest_grain:.1f} | {phi} | {per} | {len(done)} of {row.tests_planned} "
+                     f"({row.tests_rejected}) | {row.peaks_not_reached} | {row.void_ratio_consolidated_mean:.3f} | "
+                     f"{seconds:.0f} |")
+    return lines
+
+
+def main():
+    text = PAGE.read_text()
+    for name, workflow in STUDIES.items():
+        pattern = re.compile(rf"(<!-- {re.escape(name)} -->\n).*?(<!-- /{re.escape(name)} -->)", re.S)
+        if not pattern.search(text):
+            raise SystemExit(f"{PAGE}: no <!-- {name} --> ... <!-- /{name} --> markers")
+        table = "\n".join(size_table(name, workflow)) + "\n"
+        text = pattern.sub(lambda m: m.group(1) + table + m.group(2), text)
+    PAGE.write_text(text)
+    print(f"wrote the tables of {PAGE}")
+
+
+if __name__ == "__main__":
+    main()
