@@ -20,8 +20,9 @@ def _setting_help(setting, default):
     """An option's help from its schema: what it sets, its unit, what it takes, its default."""
     unit = f" [{setting.unit}]" if setting.unit else ""
     allowed = setting.describe()
-    return (f"{setting.help}{unit}" + (f"; {allowed}" if allowed and not setting.choices else "")
+    text = (f"{setting.help}{unit}" + (f"; {allowed}" if allowed and not setting.choices else "")
             + f"; default {default}")
+    return text.replace("%", "%%")  # argparse formats help strings with %
 
 
 def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):

@@ -14,6 +14,16 @@ def test_help_lists_subcommands(capsys):
         assert command in out
 
 
+@pytest.mark.parametrize("command", ["shear", "demo"])
+def test_every_shear_option_has_its_own_help_text(command, capsys):
+    # the options are made from the settings schema, whose help texts may hold a percent sign
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "option_strings" not in out
+    assert "has not risen 1 % above its maximum" in out and "95 % interval" in out
+
+
 def test_clumps_lists_and_exports(tmp_path, capsys):
     assert main(["clumps"]) == 0
     assert "table 7.8" in capsys.readouterr().out
