@@ -1,12 +1,20 @@
 #!/usr/bin/env bash
 # Runs a validation campaign and commits-ready copies its results into docs/validation/NAME/:
-#   bash scripts/validate.sh workflows/table7_2.toml table7_2 [--workers N]
-# The campaign resumes where it stopped if its folder (odec-campaigns/...) survives.
+#   bash scripts/validate.sh workflows/table7_2.toml table7_2 [--workers N] [--recorded RESULTS_CSV ...]
+# The campaign resumes where it stopped if its folder (odec-campaigns/...) survives. --recorded (given to both the
+# run and the report) takes the runs whose folders are gone from an earlier results.csv of the same keys, for
+# example the committed docs/validation/NAME/results.csv (read before the copy below replaces it).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 campaign="$1"; name="$2"; shift 2
+recorded=()
+for ((i = 1; i <= $#; i++)); do
+  if [[ "${!i}" == "--recorded" ]]; then
+    for ((j = i + 1; j <= $#; j++)); do [[ "${!j}" == --* ]] && break; recorded+=("${!j}"); done
+  fi
+done
 .venv/bin/odec campaign run "$campaign" "$@" || true   # the report below lists runs that did not finish
-.venv/bin/odec campaign report "$campaign"
+.venv/bin/odec campaign report "$campaign" ${recorded[@]+--recorded "${recorded[@]}"}
 out="$(.venv/bin/python -c 'import sys; from odec.campaigns.spec import load_campaign; print(load_campaign(sys.argv[1]).output)' "$campaign")"
 mkdir -p "docs/validation/$name"
 cp "$out/results.csv" "docs/validation/$name/results.csv"

@@ -14,6 +14,18 @@ def _load(args):
     return campaign, select_runs(runs, getattr(args, "only", None))
 
 
+def _recorded(args, runs):
+    """The recorded results (``--recorded``) that stand for runs of ``runs``, by key."""
+    from .recorded import read_recorded
+
+    paths = getattr(args, "recorded", None) or []
+    recorded = read_recorded(paths, runs)
+    if paths:
+        print(f"recorded results: {len(recorded)} run(s) of the campaign found in {', '.join(map(str, paths))}",
+              file=sys.stderr)
+    return recorded
+
+
 def _stop_on_sigterm():
     """SIGTERM (kill, a batch system's stop) stops a campaign like Ctrl-C: running LIGGGHTS processes are stopped
     and their runs marked interrupted, finished runs are kept."""
@@ -32,7 +44,8 @@ def cmd_run(args):
     campaign, runs = _load(args)
     _stop_on_sigterm()
     try:
-        states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor, remote=run_on_slurm)
+        states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor, remote=run_on_slurm,
+                              recorded=_recorded(args, runs))
     except KeyboardInterrupt:
         return 130
     return _summary(campaign, states)
@@ -55,8 +68,10 @@ def cmd_status(args):
     from .runner import survey, write_results
     from .workspace import write_workspace
 
+    from .recorded import with_recorded
+
     campaign, runs = _load(args)
-    states = survey(campaign, runs)
+    states = with_recorded(survey(campaign, runs), _recorded(args, runs))
     if (campaign.output / "runs").exists():
         write_results(campaign, states)
         write_workspace(campaign, runs)
@@ -101,8 +116,10 @@ def cmd_report(args):
     from .report import write_report
     from .runner import survey
 
+    from .recorded import with_recorded
+
     campaign, runs = _load(args)
-    states = survey(campaign, runs)
+    states = with_recorded(survey(campaign, runs), _recorded(args, runs))
     paths = write_report(campaign, states)
     for path in paths:
         print(f"wrote {path}")
@@ -131,6 +148,10 @@ def add_parser(sub):
         if name == "clean":
             q.set_defaults(func=func)
             continue
+        q.add_argument("--recorded", nargs="+", metavar="RESULTS_CSV",
+                       help="results.csv files of earlier runs of this campaign (a committed validation table, "
+                            "another machine's folder): runs found there by key are not run again and enter the "
+                            "results and the report from their rows, without curves")
         q.add_argument("--only", nargs="+", metavar="LABEL",
                        help="just these runs, by label (e.g. daytona-3d-200kPa-a1) or key; results.csv and the "
                             "report then cover them alone (use --output to keep them apart)")

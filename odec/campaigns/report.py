@@ -16,6 +16,7 @@ from ..shear.states import DONE
 from ..figures import plain_text
 from ..stats import mean_spread
 from ..shear.pictures import has_sample_views, write_sample_views
+from .recorded import is_recorded
 
 CONFIDENCE = 0.95
 
@@ -179,10 +180,14 @@ def _plots(campaign, states, table, out):
     paths = []
     groups = group_results(campaign, states)
     for (material, dimension, grains), assemblies in sorted(groups.items()):
+        if all(t.history is None for tests in assemblies.values() for t in tests):
+            continue  # every test of the group is a recorded result (odec.campaigns.recorded): no curve to draw
         stem = _stem(campaign, material, dimension, grains)
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
         for k, tests in sorted(assemblies.items()):
             for t in tests:
+                if t.history is None:
+                    continue
                 a1.plot(t.history["shear_displacement_mm"], t.history["shear_stress_kpa"], lw=0.8,
                         label=f"a{k}, σ {t.sigma_kpa:g}")
                 a2.plot(t.history["shear_displacement_mm"], t.history["dz_mm"] * 1e3, lw=0.8)
@@ -192,7 +197,9 @@ def _plots(campaign, states, table, out):
         a1.legend(fontsize=6, ncol=2)
         paths.append(save_figure_atomic(fig, out / f"curves-{stem}.png"))
     for (material, dimension, grains), assemblies in sorted(groups.items()):
-        paths.append(_sample_picture(_stem(campaign, material, dimension, grains), assemblies, out))
+        picture = _sample_picture(_stem(campaign, material, dimension, grains), assemblies, out)
+        if picture is not None:
+            paths.append(picture)
     if len(campaign.grain_counts) > 1:
         paths.append(_size_plot(campaign, table, out))
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
@@ -248,7 +255,11 @@ def _sample_picture(stem, assemblies, out):
     """The picture of one sample after shearing for a group (first assembly, middle stress), made from the run's
     dumps if the run folder lacks it, copied into the report folder."""
 
-    tests = assemblies[min(assemblies)]
+    in_folders = {k: [t for t in tests if t.run_dir is not None] for k, tests in assemblies.items()}
+    in_folders = {k: tests for k, tests in in_folders.items() if tests}
+    if not in_folders:  # every test of the group is a recorded result: no dump to draw
+        return None
+    tests = in_folders[min(in_folders)]
     test = tests[len(tests) // 2]
     if not has_sample_views(test.run_dir):
         write_sample_views(test.run_dir, title=f"{stem}, {test.sigma_kpa:g} kPa: after shearing")
@@ -396,10 +407,24 @@ def write_report(campaign, states):
                                                                    for line in lines] + ["</ul>"]
     rising = [s for s in states if s.status == DONE and s.result.accepted and not s.result.summary.peak_reached]
     if rising:
-        lines = [f"- {s.run.label}: the shear stress was still rising at {s.result.history['shear_displacement_mm'].iloc[-1]:.2f} mm; "
-                 f"its maximum is a lower bound" for s in rising]
+        lines = [f"- {s.run.label}: the shear stress was still rising at "
+                 + (f"{s.result.sheared_mm:.2f} mm" if s.result.sheared_mm is not None else "the end of the shear")
+                 + "; its maximum is a lower bound" for s in rising]
         md += ["", "## Peaks not reached", ""] + lines
         page += ["<h2>Peaks not reached</h2><ul>"] + [f"<li>{html.escape(line[2:])}</li>" for line in lines] + ["</ul>"]
+    taken = [s for s in states if is_recorded(s)]
+    if taken:
+        lines = [f"- {s.run.label} ({s.run.key}): {s.reason}" for s in taken]
+        md += ["", "## Runs taken from recorded results", "",
+               f"{len(taken)} test(s) were not run in this folder: each comes from a results table of a run with "
+               "the same key (the same input files), run earlier or elsewhere. They count in every table above; "
+               "the curves and sample pictures show only the runs of this folder.", ""] + lines
+        page += ["<h2>Runs taken from recorded results</h2><p>"
+                 + html.escape(f"{len(taken)} test(s) were not run in this folder: each comes from a results table "
+                               "of a run with the same key (the same input files), run earlier or elsewhere. They "
+                               "count in every table above; the curves and sample pictures show only the runs of "
+                               "this folder.") + "</p><ul>"] \
+            + [f"<li>{html.escape(line[2:])}</li>" for line in lines] + ["</ul>"]
     missing = [s for s in states if s.status != DONE]
     if missing:
         lines = [f"- {s.run.label}: {s.status}" + (f" ({s.reason})" if s.reason else "") for s in missing]

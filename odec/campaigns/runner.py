@@ -18,6 +18,7 @@ from ..shear.executor import check_run  # noqa: F401 (importable here)
 from ..shear.locks import run_lock
 from ..shear.states import BUSY, DONE, FAILED, INTERRUPTED, PENDING, RUNNING, RunState  # noqa: F401 (importable here)
 from .plan import plan_campaign
+from .recorded import is_recorded, with_recorded
 from .spec import load_campaign
 from .workspace import write_workspace
 
@@ -107,6 +108,8 @@ def results_table(states):
         row = {k: v for k, v in state.run.describe().items() if k in RESULT_COLUMNS}
         row.update({k: v for k, v in state.result.row().items() if k not in ("run_dir", "sigma_kpa")})
         row["liggghts_seconds"] = state.liggghts_seconds
+        # a run taken from an earlier results table (odec.campaigns.recorded) says which
+        row["recorded_from"] = state.reason.removeprefix("recorded in ") if is_recorded(state) else ""
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -140,7 +143,7 @@ def _write_plan(campaign, runs):
 
 
 def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, progress=True, stream=None,
-                 remote=None):
+                 remote=None, recorded=None):
     """Run every run that is not done, locally or on SLURM.
 
     Ctrl-C stops cleanly: the interrupted runs are marked and the results of finished ones written, then
@@ -162,6 +165,9 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
     remote : callable, optional
         For "slurm": ``remote(campaign, todo, stream=...)`` submits and waits
         (`odec.campaigns.slurm.run_on_slurm`, which the command line passes).
+    recorded : dict, optional
+        Recorded results of runs whose folders are gone (`odec.campaigns.recorded.read_recorded`): those runs are
+        not run again and enter the results table from their rows.
 
     Returns
     -------
@@ -175,12 +181,14 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
     """
     stream = stream or sys.stderr
     _write_plan(campaign, runs)
-    states = survey(campaign, runs)
+    states = with_recorded(survey(campaign, runs), recorded or {})
     todo = sorted((s.run for s in states if s.status not in (DONE, RUNNING)), key=tests_executor.estimated_cost,
                   reverse=True)
     busy = [s.run.label for s in states if s.status == RUNNING]
     done = sum(s.status == DONE for s in states)
-    print(f"campaign {campaign.name}: {len(runs)} runs, {done} done, {len(todo)} to run"
+    taken = sum(is_recorded(s) for s in states)
+    print(f"campaign {campaign.name}: {len(runs)} runs, {done} done"
+          + (f" ({taken} from recorded results)" if taken else "") + f", {len(todo)} to run"
           + (f", {len(busy)} running in another process" if busy else "") + f" -> {campaign.output}",
           file=stream, flush=True)
     executor = executor or campaign.executor
@@ -202,6 +210,7 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
         # have been finished meanwhile by another process or a SLURM task
         base = runs_dir(campaign)
         states = [checked.get(run.key) or tests_executor.check_run(run, base / run.key) for run in runs]
+        states = with_recorded(states, recorded or {})
         write_results(campaign, states)
         write_workspace(campaign, runs)
     return states

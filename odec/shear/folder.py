@@ -38,10 +38,77 @@ class ShearTestResult:
     summary: analysis.StrengthSummary
     consolidated: analysis.PackingState
     final: analysis.PackingState
-    history: pd.DataFrame
-    run_dir: Path
+    history: pd.DataFrame | None  # None for a result read back from a results table (`from_row`)
+    run_dir: Path | None
     steady: bool = True  # consolidation met its force and kinetic-energy criteria before the chunk budget ran out
     void_ratio_target: float | None = None  # the void ratio it was prepared to, if any
+    recorded_sheared_mm: float | None = None  # the distance sheared, when there is no history
+
+    @property
+    def sheared_mm(self):
+        """The distance the test sheared (mm)."""
+        if self.history is None:
+            return self.recorded_sheared_mm
+        return float(self.history["shear_displacement_mm"].iloc[-1])
+
+    @classmethod
+    def from_row(cls, row):
+        """The result of a test as one row of ``results.csv`` recorded it (`row`), without history or folder.
+
+        Its acceptance is judged again from the recorded numbers, by the same rules as a test read from its folder.
+
+        Parameters
+        ----------
+        row : mapping
+            A ``results.csv`` row (column name to value); the columns `row` writes.
+
+        Returns
+        -------
+        ShearTestResult
+
+        Raises
+        ------
+        ParseError
+            When a column is missing or a number is not finite.
+        """
+        def number(name, *, finite=True):
+            try:
+                value = float(row[name])
+            except KeyError:
+                raise ParseError(f"the recorded row lacks the column {name!r}") from None
+            except (TypeError, ValueError):
+                raise ParseError(f"the recorded row's {name!r} is not a number: {row[name]!r}") from None
+            if finite and not np.isfinite(value):
+                raise ParseError(f"the recorded row's {name!r} is not finite: {row[name]!r}")
+            return value
+
+        def flag(name):
+            value = row.get(name)
+            if isinstance(value, str):
+                value = {"true": True, "false": False}.get(value.strip().lower(), value)
+            if not isinstance(value, (bool, np.bool_)):
+                raise ParseError(f"the recorded row's {name!r} is not True or False: {value!r}")
+            return bool(value)
+
+        target = number("void_ratio_target", finite=False) if "void_ratio_target" in row else float("nan")
+        summary = analysis.StrengthSummary(
+            tau_peak_kpa=number("tau_peak_kpa"), displacement_at_peak_mm=number("displacement_at_peak_mm"),
+            tau_residual_kpa=number("tau_residual_kpa"), sigma_mean_kpa=number("sigma_measured_kpa"),
+            dz_final_mm=number("dz_final_mm"), dilation_angle_deg=number("dilation_angle_deg"),
+            peak_reached=flag("peak_reached"), peak_kind=str(row.get("peak_kind", "")),
+            dz_min_mm=number("dz_min_mm"))
+        grains = int(number("grains"))
+
+        def packing(stage):
+            coordination = number(f"coordination_{stage}")
+            return analysis.PackingState(void_ratio=number(f"void_ratio_{stage}"), coordination_number=coordination,
+                                         grains=grains, contacts=int(round(coordination * grains / 2)))
+
+        sheared = number("sheared_mm", finite=False) if "sheared_mm" in row else float("nan")  # older tables lack it
+        return cls(sigma_kpa=number("sigma_kpa"), summary=summary, consolidated=packing("consolidated"),
+                   final=packing("final"), history=None, run_dir=None, steady=flag("consolidation_steady"),
+                   void_ratio_target=None if not np.isfinite(target) else target,
+                   recorded_sheared_mm=sheared if np.isfinite(sheared) else None)
 
     @property
     def rejection(self):
@@ -73,7 +140,7 @@ class ShearTestResult:
             "tau_peak_kpa": self.summary.tau_peak_kpa,
             "tau_residual_kpa": self.summary.tau_residual_kpa,
             "displacement_at_peak_mm": self.summary.displacement_at_peak_mm,
-            "sheared_mm": float(self.history["shear_displacement_mm"].iloc[-1]),
+            "sheared_mm": self.sheared_mm,
             "sigma_measured_kpa": self.summary.sigma_mean_kpa,
             "dz_final_mm": self.summary.dz_final_mm,
             "dilation_angle_deg": self.summary.dilation_angle_deg,
@@ -91,7 +158,7 @@ class ShearTestResult:
             "sigma_error_pct": 100.0 * (self.summary.sigma_mean_kpa / self.sigma_kpa - 1.0),
             "accepted": self.accepted,
             "rejected_because": self.rejection,
-            "run_dir": str(self.run_dir),
+            "run_dir": "" if self.run_dir is None else str(self.run_dir),
         }
 
 

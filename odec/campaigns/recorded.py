@@ -1,0 +1,142 @@
+"""Results a campaign's runs already have elsewhere: rows of a ``results.csv`` written by an earlier campaign folder
+(a committed validation table, another machine's run), used for the runs whose folders are gone.
+
+A row stands for a run only when its key is the run's key: the key hashes every file LIGGGHTS reads, so the row
+was made from exactly the run's inputs. Such a run is not run again; reports count it like a run of the folder,
+say where it came from, and draw no curve for it (a table holds no history).
+"""
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from ..errors import InputError, ParseError
+from ..shear.folder import ShearTestResult
+from ..shear.states import DONE, RUNNING, RunState
+
+RECORDED_COLUMNS = ("key", "label", "sigma_kpa", "tau_peak_kpa")
+
+
+def read_recorded(paths, runs):
+    """The rows of the ``results.csv`` files ``paths`` that stand for runs of ``runs``, by key.
+
+    Parameters
+    ----------
+    paths : list of path
+        ``results.csv`` files written by ``odec campaign run``.
+    runs : list of PlannedRun
+
+    Returns
+    -------
+    dict
+        {key: (path, row as a dict)} for the rows whose key is a planned run's; other rows are ignored.
+
+    Raises
+    ------
+    InputError
+        When a file cannot be read, lacks the key columns, holds one key twice, or gives a planned run's key with
+        another label or stress (a table from another campaign than it claims).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "results.csv"
+    >>> _ = path.write_text("key,label,sigma_kpa,tau_peak_kpa\\nabc,x,100,50\\n")
+    >>> read_recorded([path], [])  # no planned run has that key
+    {}
+    """
+    planned = {run.key: run for run in runs}
+    found = {}
+    for path in map(Path, paths):
+        try:
+            table = pd.read_csv(path, dtype={"key": str})
+        except (OSError, ValueError) as error:
+            raise InputError(f"recorded results {str(path)!r} cannot be read: {error}") from None
+        missing = [c for c in RECORDED_COLUMNS if c not in table.columns]
+        if missing:
+            raise InputError(f"recorded results {str(path)!r} lack the column(s) {', '.join(missing)}: "
+                             f"not a results.csv of odec campaign run")
+        for row in table.to_dict("records"):
+            run = planned.get(row["key"])
+            if run is None:
+                continue
+            if row["key"] in found:
+                raise InputError(f"recorded results: run {row['key']} ({run.label}) appears twice "
+                                 f"({found[row['key']][0]} and {path})")
+            sigma = float(row["sigma_kpa"])
+            if row["label"] != run.label or not math.isclose(sigma, run.sigma_kpa):
+                raise InputError(f"recorded results {str(path)!r}: the row of key {row['key']} is "
+                                 f"{row['label']!r} at {sigma:g} kPa, but the campaign's run of that key is "
+                                 f"{run.label!r} at {run.sigma_kpa:g} kPa")
+            found[row["key"]] = (path, row)
+    return found
+
+
+def recorded_state(run, path, row):
+    """A done `RunState` for ``run`` from its recorded row.
+
+    Parameters
+    ----------
+    run : PlannedRun
+    path : path
+        The table the row came from (kept in the state's reason).
+    row : dict
+
+    Returns
+    -------
+    RunState
+
+    Raises
+    ------
+    InputError
+        When the row's numbers are missing or not finite.
+    """
+    try:
+        result = ShearTestResult.from_row(row)
+    except ParseError as error:
+        raise InputError(f"recorded results {str(path)!r}, run {run.label}: {error}") from None
+    seconds = row.get("liggghts_seconds")
+    seconds = float(seconds) if seconds is not None and math.isfinite(float(seconds)) else None
+    origin = row.get("recorded_from")  # a row that was itself recorded keeps where it was first
+    origin = origin if isinstance(origin, str) and origin else str(path)
+    return RunState(run, DONE, f"recorded in {origin}", result, seconds)
+
+
+def with_recorded(states, recorded):
+    """``states`` with each run that is not done in its folder but has a recorded row taken as done from the row.
+
+    A run done in its folder keeps its own result; one running in another process stays running.
+
+    Parameters
+    ----------
+    states : list of RunState
+    recorded : dict
+        From `read_recorded`.
+
+    Returns
+    -------
+    list of RunState
+        In the order given.
+    """
+    out = []
+    for state in states:
+        entry = recorded.get(state.run.key)
+        if entry is not None and state.status not in (DONE, RUNNING):
+            state = recorded_state(state.run, *entry)
+        out.append(state)
+    return out
+
+
+def is_recorded(state):
+    """Whether a done state comes from a recorded row rather than from its run folder.
+
+    Parameters
+    ----------
+    state : RunState
+
+    Returns
+    -------
+    bool
+    """
+    return state.status == DONE and state.result is not None and state.result.run_dir is None
