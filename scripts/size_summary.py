@@ -53,7 +53,10 @@ def size_table(name, workflow):
             ci = f" ± {row.phi_peak_ci95_deg:.1f}" if math.isfinite(row.phi_peak_ci95_deg) else ""
             phi, per = f"{bound}{row.phi_peak_mean_deg:.1f}{ci}", row.per_assembly_phi_peak_deg
         else:
-            phi, per = "incomplete: not compared", ""
+            stresses = ", ".join(f"{x:g}" for x in sorted(done["sigma_kpa"].unique()))
+            per = (f"{row.per_assembly_phi_peak_deg} (from {stresses} kPa only)"
+                   if isinstance(row.per_assembly_phi_peak_deg, str) else "")
+            phi = "incomplete: not compared"
         seconds = done["liggghts_seconds"].mean()
         lines.append(f"| {row.grains} | {lengths[row.grains]:.2f} | {row.width_per_largest_grain:.1f} / "
                      f"{row.height_per_largest_grain:.1f} | {phi} | {per} | {len(done)} of {row.tests_planned} "
