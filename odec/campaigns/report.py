@@ -288,8 +288,9 @@ def convergence_notes(campaign, table):
             notes.append(f"{group}: the sample is {r['width_per_largest_grain']:.1f} and "
                          f"{r['height_per_largest_grain']:.1f} times its largest grain across and high, below ASTM "
                          f"D3080's {ASTM_D3080_WIDTH_RATIO:g} and {ASTM_D3080_THICKNESS_RATIO:g}; a sample this small "
-                         "can bias the angle (odec's sample-size study, docs/validation/rev/, finds the spheres' "
-                         "angle falling as the sample grows)")
+                         "can bias the angle (odec's sample-size study, docs/validation/rev/, finds the angle "
+                         "falling as the sample grows: spheres by 3.5 degrees from 200 to 3200 grains, Daytona "
+                         "clumps by about 5 from 800 to 1600)")
         if r["peaks_not_reached"]:
             notes.append(f"{group}: {r['peaks_not_reached']} of {r['tests']} tests were still rising when they "
                          "stopped, so the angle is a lower bound (≥)")
