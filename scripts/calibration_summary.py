@@ -1,13 +1,14 @@
-"""Rewrite the table of docs/validation/calibration/README.md (between its ``<!-- calibration -->`` markers) from
-the committed reports of the calibration campaigns (workflows/calibration/*.toml, each copied into
-docs/validation/calibration/NAME/ by scripts/validate.sh): the spheres' friction angle against the grain friction
-of the default protocol, beside the laboratory's 24.4-27 degrees for rounded particles (dissertation table 7.3).
+"""Rewrite the tables of docs/validation/calibration/README.md (between its ``<!-- calibration -->`` and
+``<!-- speed -->`` markers) from the committed reports of the calibration campaigns, each copied into
+docs/validation/calibration/NAME/ by scripts/validate.sh:
+
+- workflows/calibration/*.toml: the spheres' friction angle against the grain friction of the default protocol,
+  beside the laboratory's 24.4-27 degrees for rounded particles (dissertation table 7.3);
+- workflows/calibration/speed/*.toml: the calibrated tests at other shear speeds (inertial numbers).
 
     .venv/bin/python scripts/calibration_summary.py
 """
 
-import math
-import re
 import sys
 from pathlib import Path
 
@@ -19,76 +20,46 @@ sys.path.insert(0, str(REPO))
 from odec.campaigns.plan import plan_campaign  # noqa: E402
 from odec.campaigns.spec import load_campaign  # noqa: E402
 from odec.shear.reference import TABLE_7_3  # noqa: E402
+from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
 
+WORKFLOWS = REPO / "workflows" / "calibration"
 PAGE = REPO / "docs" / "validation" / "calibration" / "README.md"
+CALIBRATED = WORKFLOWS / "rounded-mu-0.25.toml"
 
 
-def rows():
-    """One table row per calibration campaign, by grain friction."""
+def campaign_table(paths, heading, value_of):
+    """One row per campaign of ``paths``, sorted by the setting ``value_of(settings)`` it varies."""
     out = []
-    for path in sorted((REPO / "workflows" / "calibration").glob("*.toml")):
-        campaign = load_campaign(path)
-        friction = plan_campaign(campaign)[0].settings.friction
-        folder = PAGE.parent / path.stem
+    for path in paths:
+        value = value_of(plan_campaign(load_campaign(path))[0].settings)
+        folder = PAGE.parent / path.relative_to(WORKFLOWS).with_suffix("")
         if not (folder / "angles.csv").exists():
-            out.append((friction, f"| {friction:g} | {path.stem} | not run | | | | | |"))
+            out.append((value, f"| {value:g} | {path.stem} | not run | | | | | |"))
             continue
         a = pd.read_csv(folder / "angles.csv").iloc[0]
         results = pd.read_csv(folder / "results.csv")
-        bound = "" if a["peaks_not_reached"] == 0 else "≥ "
-        ci = f" ± {a['phi_peak_ci95_deg']:.1f}" if math.isfinite(a["phi_peak_ci95_deg"]) else ""
-        complete = len(results) >= a["tests_planned"]
-        phi = f"{bound}{a['phi_peak_mean_deg']:.1f}{ci}" if complete else "incomplete"
-        out.append((friction, f"| {friction:g} | [{path.stem}]({path.stem}/report.md) | {phi} | "
-                              f"{a['per_assembly_phi_peak_deg']} | {len(results)} of {a['tests_planned']} "
-                              f"({a['tests_rejected']}) | {a['peaks_not_reached']} | "
-                              f"{a['void_ratio_consolidated_mean']:.3f} | "
-                              f"{results['liggghts_seconds'].mean():.0f} |"))
-    return [line for _, line in sorted(out)]
-
-
-def speed_rows():
-    """One table row per shear-speed check (workflows/calibration/speed/*.toml), against the calibrated campaign."""
-    out = []
-    for path in [REPO / "workflows" / "calibration" / "rounded-mu-0.25.toml",
-                 *sorted((REPO / "workflows" / "calibration" / "speed").glob("*.toml"))]:
-        campaign = load_campaign(path)
-        inertial = plan_campaign(campaign)[0].settings.inertial_number
-        folder = PAGE.parent / path.relative_to(REPO / "workflows" / "calibration").with_suffix("")
-        if not (folder / "angles.csv").exists():
-            out.append((inertial, f"| {inertial:g} | {path.stem} | not run | | | | |"))
-            continue
-        a = pd.read_csv(folder / "angles.csv").iloc[0]
-        results = pd.read_csv(folder / "results.csv")
-        bound = "" if a["peaks_not_reached"] == 0 else "≥ "
-        ci = f" ± {a['phi_peak_ci95_deg']:.1f}" if math.isfinite(a["phi_peak_ci95_deg"]) else ""
+        phi = phi_cell(a) if len(results) >= a["tests_planned"] else "incomplete"
         reasons = sorted(set(results.loc[~results["accepted"], "rejected_because"].dropna()))
         link = folder.relative_to(PAGE.parent).as_posix()
-        out.append((inertial, f"| {inertial:g} | [{path.stem}]({link}/report.md) | {bound}{a['phi_peak_mean_deg']:.1f}{ci} | "
-                              f"{a['per_assembly_phi_peak_deg']} | {len(results)} of {a['tests_planned']} "
-                              f"({a['tests_rejected']}{': ' + '; '.join(reasons) if reasons else ''}) | "
-                              f"{a['peaks_not_reached']} | {results['liggghts_seconds'].mean():.0f} |"))
-    return ["| inertial number | campaign | φ peak (°, mean ± 95 % CI) | per assembly (°) | tests done of planned "
-            "(rejected) | peaks not reached | LIGGGHTS s per test |",
-            "| --- | --- | --- | --- | --- | --- | --- |", *[line for _, line in sorted(out)]]
-
-
-def _replace(text, marker, lines):
-    pattern = re.compile(rf"(<!-- {marker} -->\n).*?(<!-- /{marker} -->)", re.S)
-    if not pattern.search(text):
-        raise SystemExit(f"{PAGE}: no <!-- {marker} --> ... <!-- /{marker} --> markers")
-    return pattern.sub(lambda m: m.group(1) + "\n".join(lines) + "\n" + m.group(2), text)
+        out.append((value, f"| {value:g} | [{path.stem}]({link}/report.md) | {phi} | "
+                           f"{a['per_assembly_phi_peak_deg']} | {len(results)} of {a['tests_planned']} "
+                           f"({a['tests_rejected']}{': ' + '; '.join(reasons) if reasons else ''}) | "
+                           f"{a['peaks_not_reached']} | {a['void_ratio_consolidated_mean']:.3f} | "
+                           f"{results['liggghts_seconds'].mean():.0f} |"))
+    return [f"| {heading} | campaign | φ peak (°, mean ± 95 % CI) | per assembly (°) | tests done of planned "
+            "(rejected) | peaks not reached | void ratio consolidated | LIGGGHTS s per test |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |", *[line for _, line in sorted(out)]]
 
 
 def main():
     laboratory = next(row[3] for row in TABLE_7_3 if row[0] == "Rounded particles")
-    table = [f"| grain friction | campaign | φ peak (°, mean ± 95 % CI) | per assembly (°) | tests done of planned "
-             f"(rejected) | peaks not reached | void ratio consolidated | LIGGGHTS s per test |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |", *rows(),
-             "", f"Laboratory, rounded particles (dissertation table 7.3): {laboratory} degrees."]
-    text = _replace(PAGE.read_text(), "calibration", table)
-    PAGE.write_text(_replace(text, "speed", speed_rows()))
-    print(f"wrote the table of {PAGE}")
+    friction = campaign_table(sorted(WORKFLOWS.glob("*.toml")), "grain friction", lambda s: s.friction)
+    friction += ["", f"Laboratory, rounded particles (dissertation table 7.3): {laboratory} degrees."]
+    speed = campaign_table([CALIBRATED, *sorted((WORKFLOWS / "speed").glob("*.toml"))], "inertial number",
+                           lambda s: s.inertial_number)
+    text = replace_marked(PAGE, PAGE.read_text(), "calibration", friction)
+    PAGE.write_text(replace_marked(PAGE, text, "speed", speed))
+    print(f"wrote the tables of {PAGE}")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,6 @@ A size whose grid is not complete says so instead of printing an angle. The pros
 """
 
 import math
-import re
 import sys
 from pathlib import Path
 
@@ -22,6 +21,7 @@ sys.path.insert(0, str(REPO))
 
 from odec.campaigns.plan import plan_campaign  # noqa: E402
 from odec.campaigns.spec import load_campaign  # noqa: E402
+from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
 
 STUDIES = {"spheres-3d": "workflows/size/spheres-3d.toml", "daytona-3d": "workflows/size/daytona-3d.toml",
            "discs-2d": "workflows/size/discs-2d.toml"}
@@ -49,9 +49,7 @@ def size_table(name, workflow):
         done = results[results["grains"] == row.grains]
         complete = len(done) >= row.tests_planned
         if complete and math.isfinite(row.phi_peak_mean_deg):
-            bound = "" if row.peaks_not_reached == 0 else "≥ "
-            ci = f" ± {row.phi_peak_ci95_deg:.1f}" if math.isfinite(row.phi_peak_ci95_deg) else ""
-            phi, per = f"{bound}{row.phi_peak_mean_deg:.1f}{ci}", row.per_assembly_phi_peak_deg
+            phi, per = phi_cell(row), row.per_assembly_phi_peak_deg
         else:
             stresses = ", ".join(f"{x:g}" for x in sorted(done["sigma_kpa"].unique()))
             per = (f"{row.per_assembly_phi_peak_deg} (from {stresses} kPa only)"
@@ -68,11 +66,7 @@ def size_table(name, workflow):
 def main():
     text = PAGE.read_text()
     for name, workflow in STUDIES.items():
-        pattern = re.compile(rf"(<!-- {re.escape(name)} -->\n).*?(<!-- /{re.escape(name)} -->)", re.S)
-        if not pattern.search(text):
-            raise SystemExit(f"{PAGE}: no <!-- {name} --> ... <!-- /{name} --> markers")
-        table = "\n".join(size_table(name, workflow)) + "\n"
-        text = pattern.sub(lambda m: m.group(1) + table + m.group(2), text)
+        text = replace_marked(PAGE, text, name, size_table(name, workflow))
     PAGE.write_text(text)
     print(f"wrote the tables of {PAGE}")
 

@@ -92,14 +92,14 @@ def recorded_state(run, path, row):
     InputError
         When the row's numbers are missing or not finite.
     """
+    origin = row.get("recorded_from")  # a row that was itself recorded keeps where it was first
+    origin = origin if isinstance(origin, str) and origin else str(path)
     try:
-        result = ShearTestResult.from_row(row)
+        result = ShearTestResult.from_row(row, origin)
     except ParseError as error:
         raise InputError(f"recorded results {str(path)!r}, run {run.label}: {error}") from None
     seconds = row.get("liggghts_seconds")
     seconds = float(seconds) if seconds is not None and math.isfinite(float(seconds)) else None
-    origin = row.get("recorded_from")  # a row that was itself recorded keeps where it was first
-    origin = origin if isinstance(origin, str) and origin else str(path)
     return RunState(run, DONE, f"recorded in {origin}", result, seconds)
 
 
@@ -139,4 +139,4 @@ def is_recorded(state):
     -------
     bool
     """
-    return state.status == DONE and state.result is not None and state.result.run_dir is None
+    return state.status == DONE and state.result is not None and state.result.recorded_from is not None

@@ -109,7 +109,7 @@ def results_table(states):
         row.update({k: v for k, v in state.result.row().items() if k not in ("run_dir", "sigma_kpa")})
         row["liggghts_seconds"] = state.liggghts_seconds
         # a run taken from an earlier results table (odec.campaigns.recorded) says which
-        row["recorded_from"] = state.reason.removeprefix("recorded in ") if is_recorded(state) else ""
+        row["recorded_from"] = state.result.recorded_from or ""
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -209,8 +209,8 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
         # runs this process checked (done before, or just run and read) are not parsed again; the others may
         # have been finished meanwhile by another process or a SLURM task
         base = runs_dir(campaign)
+        # (recorded runs are among the checked ones: with_recorded above made them done)
         states = [checked.get(run.key) or tests_executor.check_run(run, base / run.key) for run in runs]
-        states = with_recorded(states, recorded or {})
         write_results(campaign, states)
         write_workspace(campaign, runs)
     return states

@@ -196,6 +196,31 @@ def strength_summary(history):
     )
 
 
+def void_ratio_reached(void_ratio, target):
+    """Whether a test prepared to a target void ratio ended its consolidation within 0.02 of it.
+
+    Parameters
+    ----------
+    void_ratio : float
+        The consolidated void ratio.
+    target : float or None
+        The void ratio it was prepared to; None when it had no target.
+
+    Returns
+    -------
+    bool or None
+        None without a target; False also for a void ratio that is not a number.
+
+    Examples
+    --------
+    >>> void_ratio_reached(0.635, 0.62), void_ratio_reached(0.655, 0.62), void_ratio_reached(0.7, None)
+    (True, False, None)
+    """
+    if target is None:
+        return None
+    return bool(abs(void_ratio - target) <= VOID_RATIO_TOLERANCE)
+
+
 def acceptance(summary, *, sigma_target_kpa, steady, void_ratio=None, void_ratio_target=None):
     """Why a test may not enter a friction envelope: ``""`` when it may, else the reasons (``; ``-joined).
 
@@ -237,7 +262,7 @@ def acceptance(summary, *, sigma_target_kpa, steady, void_ratio=None, void_ratio
     if not abs(error) <= SIGMA_TOLERANCE:
         reasons.append(f"normal stress {summary.sigma_mean_kpa:.1f} kPa is {100 * error:+.1f} % off its target "
                        f"{sigma_target_kpa:g} kPa (allowed {100 * SIGMA_TOLERANCE:g} %)")
-    if void_ratio_target is not None and not abs(void_ratio - void_ratio_target) <= VOID_RATIO_TOLERANCE:
+    if void_ratio_reached(void_ratio, void_ratio_target) is False:
         reasons.append(f"void ratio {void_ratio:.3f} is {abs(void_ratio - void_ratio_target):.3f} from its target "
                        f"{void_ratio_target:g} (allowed {VOID_RATIO_TOLERANCE:g})")
     return "; ".join(reasons)

@@ -27,7 +27,7 @@ from ..liggghts.parsers import parse_dump_custom, parse_dump_local, parse_fix_pr
 from ..liggghts.profile import judge_run
 from . import analysis
 from .gradation import Gradation
-from .settings import VOID_RATIO_TOLERANCE, ShearSettings
+from .settings import ShearSettings
 from .setup import make_input_set, run_key
 
 @dataclass
@@ -43,6 +43,7 @@ class ShearTestResult:
     steady: bool = True  # consolidation met its force and kinetic-energy criteria before the chunk budget ran out
     void_ratio_target: float | None = None  # the void ratio it was prepared to, if any
     recorded_sheared_mm: float | None = None  # the distance sheared, when there is no history
+    recorded_from: str | None = None  # the results table a result read back by `from_row` came from
 
     @property
     def sheared_mm(self):
@@ -52,7 +53,7 @@ class ShearTestResult:
         return float(self.history["shear_displacement_mm"].iloc[-1])
 
     @classmethod
-    def from_row(cls, row):
+    def from_row(cls, row, recorded_from):
         """The result of a test as one row of ``results.csv`` recorded it (`row`), without history or folder.
 
         Its acceptance is judged again from the recorded numbers, by the same rules as a test read from its folder.
@@ -61,6 +62,8 @@ class ShearTestResult:
         ----------
         row : mapping
             A ``results.csv`` row (column name to value); the columns `row` writes.
+        recorded_from : str
+            Where the row came from (kept as `recorded_from`).
 
         Returns
         -------
@@ -71,16 +74,20 @@ class ShearTestResult:
         ParseError
             When a column is missing or a number is not finite.
         """
-        def number(name, *, finite=True):
+        def number(name):
             try:
                 value = float(row[name])
             except KeyError:
                 raise ParseError(f"the recorded row lacks the column {name!r}") from None
             except (TypeError, ValueError):
                 raise ParseError(f"the recorded row's {name!r} is not a number: {row[name]!r}") from None
-            if finite and not np.isfinite(value):
+            if not np.isfinite(value):
                 raise ParseError(f"the recorded row's {name!r} is not finite: {row[name]!r}")
             return value
+
+        def optional(name):  # a column older tables lack, or that is empty when it does not apply
+            value = row.get(name)
+            return None if value is None or (isinstance(value, float) and np.isnan(value)) else number(name)
 
         def flag(name):
             value = row.get(name)
@@ -90,7 +97,6 @@ class ShearTestResult:
                 raise ParseError(f"the recorded row's {name!r} is not True or False: {value!r}")
             return bool(value)
 
-        target = number("void_ratio_target", finite=False) if "void_ratio_target" in row else float("nan")
         summary = analysis.StrengthSummary(
             tau_peak_kpa=number("tau_peak_kpa"), displacement_at_peak_mm=number("displacement_at_peak_mm"),
             tau_residual_kpa=number("tau_residual_kpa"), sigma_mean_kpa=number("sigma_measured_kpa"),
@@ -104,11 +110,10 @@ class ShearTestResult:
             return analysis.PackingState(void_ratio=number(f"void_ratio_{stage}"), coordination_number=coordination,
                                          grains=grains, contacts=int(round(coordination * grains / 2)))
 
-        sheared = number("sheared_mm", finite=False) if "sheared_mm" in row else float("nan")  # older tables lack it
         return cls(sigma_kpa=number("sigma_kpa"), summary=summary, consolidated=packing("consolidated"),
                    final=packing("final"), history=None, run_dir=None, steady=flag("consolidation_steady"),
-                   void_ratio_target=None if not np.isfinite(target) else target,
-                   recorded_sheared_mm=sheared if np.isfinite(sheared) else None)
+                   void_ratio_target=optional("void_ratio_target"), recorded_sheared_mm=optional("sheared_mm"),
+                   recorded_from=recorded_from)
 
     @property
     def rejection(self):
@@ -119,9 +124,7 @@ class ShearTestResult:
     @property
     def void_ratio_reached(self):
         """Whether the consolidated void ratio is within 0.02 of its target (None without a target)."""
-        if self.void_ratio_target is None:
-            return None
-        return abs(self.consolidated.void_ratio - self.void_ratio_target) <= VOID_RATIO_TOLERANCE
+        return analysis.void_ratio_reached(self.consolidated.void_ratio, self.void_ratio_target)
 
     @property
     def accepted(self):

@@ -1,0 +1,24 @@
+"""Pieces the validation summaries (scripts/size_summary.py, scripts/calibration_summary.py) share: the angle cell
+of a report's ``angles.csv`` row, and the rewriting of a Markdown table between ``<!-- NAME -->`` markers."""
+
+import math
+import re
+
+
+def phi_cell(angles):
+    """phi peak as the tables print it: mean and 95 % interval, "≥" when some test was still rising at its end.
+
+    ``angles`` is one row of a report's ``angles.csv`` (a mapping or a namedtuple)."""
+    get = angles.get if hasattr(angles, "get") else lambda name: getattr(angles, name)
+    bound = "" if get("peaks_not_reached") == 0 else "≥ "
+    ci = get("phi_peak_ci95_deg")
+    return f"{bound}{get('phi_peak_mean_deg'):.1f}" + (f" ± {ci:.1f}" if math.isfinite(ci) else "")
+
+
+def replace_marked(page, text, marker, lines):
+    """``text`` (the contents of ``page``) with the lines between ``<!-- marker -->`` and ``<!-- /marker -->``
+    replaced by ``lines``; exits naming the page when the markers are missing."""
+    pattern = re.compile(rf"(<!-- {re.escape(marker)} -->\n).*?(<!-- /{re.escape(marker)} -->)", re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"{page}: no <!-- {marker} --> ... <!-- /{marker} --> markers")
+    return pattern.sub(lambda m: m.group(1) + "\n".join(lines) + "\n" + m.group(2), text)
