@@ -401,36 +401,21 @@ def write_report(campaign, states):
     page += ["<h2>Plots</h2>"] + [f"<p><img src=\"{p.name}\" alt=\"{p.stem}\" style=\"max-width:100%\"></p>"
                                   for p in pictures]
     rejected = [s for s in states if s.status == DONE and not s.result.accepted]
-    if rejected:
-        lines = [f"- {s.run.label}: {s.result.rejection}" for s in rejected]
-        md += ["", "## Runs left out of the envelopes", ""] + lines
-        page += ["<h2>Runs left out of the envelopes</h2><ul>"] + [f"<li>{html.escape(line[2:])}</li>"
-                                                                   for line in lines] + ["</ul>"]
+    _list_section(md, page, "Runs left out of the envelopes",
+                  [f"{s.run.label}: {s.result.rejection}" for s in rejected])
     rising = [s for s in states if s.status == DONE and s.result.accepted and not s.result.summary.peak_reached]
-    if rising:
-        lines = [f"- {s.run.label}: the shear stress was still rising at "
-                 + (f"{s.result.sheared_mm:.2f} mm" if s.result.sheared_mm is not None else "the end of the shear")
-                 + "; its maximum is a lower bound" for s in rising]
-        md += ["", "## Peaks not reached", ""] + lines
-        page += ["<h2>Peaks not reached</h2><ul>"] + [f"<li>{html.escape(line[2:])}</li>" for line in lines] + ["</ul>"]
+    _list_section(md, page, "Peaks not reached", [
+        f"{s.run.label}: the shear stress was still rising at "
+        + (f"{s.result.sheared_mm:.2f} mm" if s.result.sheared_mm is not None else "the end of the shear")
+        + "; its maximum is a lower bound" for s in rising])
     taken = [s for s in states if is_recorded(s)]
-    if taken:
-        lines = [f"- {s.run.label} ({s.run.key}): {s.reason}" for s in taken]
-        md += ["", "## Runs taken from recorded results", "",
-               f"{len(taken)} test(s) were not run in this folder: each comes from a results table of a run with "
-               "the same key (the same input files), run earlier or elsewhere. They count in every table above; "
-               "the curves and sample pictures show only the runs of this folder.", ""] + lines
-        page += ["<h2>Runs taken from recorded results</h2><p>"
-                 + html.escape(f"{len(taken)} test(s) were not run in this folder: each comes from a results table "
-                               "of a run with the same key (the same input files), run earlier or elsewhere. They "
-                               "count in every table above; the curves and sample pictures show only the runs of "
-                               "this folder.") + "</p><ul>"] \
-            + [f"<li>{html.escape(line[2:])}</li>" for line in lines] + ["</ul>"]
-    missing = [s for s in states if s.status != DONE]
-    if missing:
-        lines = [f"- {s.run.label}: {s.status}" + (f" ({s.reason})" if s.reason else "") for s in missing]
-        md += ["", "## Runs not done", ""] + lines
-        page += ["<h2>Runs not done</h2><ul>"] + [f"<li>{html.escape(line[2:])}</li>" for line in lines] + ["</ul>"]
+    _list_section(md, page, "Runs taken from recorded results", [f"{s.run.label} ({s.run.key}): {s.reason}"
+                                                                 for s in taken],
+                  preface=f"{len(taken)} test(s) were not run in this folder: each comes from a results table of a "
+                  "run with the same key (the same input files), run earlier or elsewhere. They count in every table "
+                  "above; the curves and sample pictures show only the runs of this folder.")
+    _list_section(md, page, "Runs not done", [f"{s.run.label}: {s.status}" + (f" ({s.reason})" if s.reason else "")
+                                              for s in states if s.status != DONE])
     paths.append(write_text_atomic(out / "report.md", "\n".join(md) + "\n"))
     style = "body{font-family:system-ui,sans-serif;max-width:75em;margin:2em auto}td,th{border:1px solid #ccc;" \
             "padding:.2em .5em}table{border-collapse:collapse}"
@@ -438,3 +423,13 @@ def write_report(campaign, states):
                                    f"<title>Campaign {html.escape(campaign.name)}</title><style>{style}</style>"
                                    "</head><body>" + "\n".join(page) + "</body></html>\n"))
     return paths + pictures
+
+
+def _list_section(md, page, title, items, *, preface=None):
+    """Append a titled list (with a paragraph before it, if given) to the Markdown and HTML pages; nothing when
+    ``items`` is empty."""
+    if not items:
+        return
+    md += ["", f"## {title}", ""] + ([preface, ""] if preface else []) + [f"- {item}" for item in items]
+    page += [f"<h2>{html.escape(title)}</h2>" + (f"<p>{html.escape(preface)}</p>" if preface else "") + "<ul>"] \
+        + [f"<li>{html.escape(item)}</li>" for item in items] + ["</ul>"]
