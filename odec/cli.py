@@ -25,12 +25,16 @@ def _setting_help(setting, default):
     return text.replace("%", "%%")  # argparse formats help strings with %
 
 
-def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
+def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False):
+    """The shear-test options. ``grains`` and ``box_mm`` are the sample when the protocol sets none, or always
+    with ``own_sample`` (a command with a sample of its own, as the demo's)."""
     from .shear.protocols import PROTOCOLS
     from .shear.settings import SETTINGS, default_of
 
     parser.add_argument("--protocol", choices=sorted(PROTOCOLS), default="default",
-                        help="named set of settings the options below start from: 'default' (Hertz, E = 1e8 Pa) or "
+                        help="named set of settings the options below start from: 'default' (Hertz, E = 1e8 Pa, "
+                             "grain friction 0.25 calibrated on rounded particles, 1600 grains in 5.04 x 5.04 mm, "
+                             "1664 discs in 24 mm) or "
                              "'dissertation' (Das chapter 7: linear contacts, 800 grains in 4 x 4 mm, 416 discs in "
                              "12 mm, its shear distances and stresses; docs/protocols.md)")
     parser.add_argument("--sigma-kpa", type=float, nargs="+",
@@ -43,7 +47,11 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
     parser.add_argument("--sizes-mm", type=float, nargs="+", help="explicit size classes (mm), with --fractions")
     parser.add_argument("--fractions", type=float, nargs="+", help="mass fractions of --sizes-mm")
     parser.add_argument("--box-mm", type=float, nargs=2, metavar=("L", "W"),
-                        help=f"box plan length and width (mm), default {box_mm} {box_mm} or the protocol's")
+                        help="box plan length and width (mm), default "
+                             + (f"{box_mm:g} {box_mm:g}" if own_sample else "the protocol's (" + "; ".join(
+                                 f"{name}: {p.settings_for(3)['box_length_mm']:.3g} "
+                                 f"{p.settings_for(3)['box_width_mm']:.3g}" for name, p in sorted(PROTOCOLS.items()))
+                                 + ")"))
     parser.add_argument("--shear-mm", type=float, default=shear_mm,
                         help="shear displacement (mm); default " + ("0.4 x box length, or the protocol's"
                                                                      if shear_mm is None else f"{shear_mm}"))
@@ -58,7 +66,11 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
             continue
         default = grains if setting.name == "grains" else default_of(setting.name)
         default = setting.derived if default is None else f"{default:g}" if isinstance(default, float) else default
-        kwargs = {"dest": setting.name, "help": _setting_help(setting, f"the protocol's, else {default}"),
+        said = (f"the protocol's, else {default}" if setting.name != "grains" else default if own_sample
+                else "the protocol's (" + "; ".join(f"{name}: {p.settings_for(3)['grains']}, "
+                                                    f"2D {p.settings_for(2)['grains']}"
+                                                    for name, p in sorted(PROTOCOLS.items())) + ")")
+        kwargs = {"dest": setting.name, "help": _setting_help(setting, said),
                   "metavar": setting.option.lstrip("-").replace("-", "_").upper()}
         if setting.kind is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
@@ -70,7 +82,7 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None):
         parser.add_argument(setting.option, **kwargs)
     parser.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: cores)")
     parser.add_argument("--timeout", type=float, help="seconds allowed per LIGGGHTS run")
-    parser.set_defaults(default_grains=grains, default_box_mm=box_mm)
+    parser.set_defaults(default_grains=grains, default_box_mm=box_mm, own_sample=own_sample)
 
 
 def _settings(args):
@@ -88,6 +100,8 @@ def _settings(args):
     dimension = getattr(args, "dimension", 3)
     protocol = get_protocol(args.protocol)
     fields = protocol.settings_for(dimension)
+    if args.own_sample:  # the command's own sample replaces the protocol's
+        fields.update(grains=args.default_grains, box_length_mm=args.default_box_mm, box_width_mm=args.default_box_mm)
     fields.setdefault("grains", args.default_grains)
     box = [fields.pop("box_length_mm", args.default_box_mm), fields.pop("box_width_mm", args.default_box_mm)]
     box = args.box_mm or box
@@ -593,7 +607,7 @@ def build_parser():
 
     p = sub.add_parser("demo", help="the main job: spheres vs the Daytona Beach clump (table 7.8) beside table 7.3")
     p.add_argument("-o", "--output", default="odec-main-job", help="output folder (default odec-main-job)")
-    _shear_arguments(p, grains=DEMO_GRAINS, box_mm=DEMO_BOX_MM, shear_mm=DEMO_SHEAR_MM)
+    _shear_arguments(p, grains=DEMO_GRAINS, box_mm=DEMO_BOX_MM, shear_mm=DEMO_SHEAR_MM, own_sample=True)
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("clumps", help="list the built-in clumps of the dissertation, or export one")

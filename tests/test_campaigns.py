@@ -98,7 +98,7 @@ def test_shipped_workflows_load_and_plan():
      "[execution.slurm]\npartition='debug; rm -rf /'\n", r"\[execution\.slurm\]\.partition"),
     ("[campaign\nname='x'\n", "is not valid TOML"),
     ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"
-     "[box]\ngrains=3\nlength_mm=0.5\n", r"make no valid 3D test: box 0.5 x 4.0 mm"),
+     "[box]\ngrains=3\nlength_mm=0.5\n", r"make no valid 3D test: box 0.5 x 5.04 mm"),
 ])
 def test_bad_campaign_files_name_the_key(tmp_path, text, message):
     path = tmp_path / "bad.toml"

@@ -1,6 +1,7 @@
 """Named shear-test protocols: complete, documented sets of settings a campaign or ``odec shear`` starts from.
 
-``default``       odec's own protocol (Hertz contacts, E = 1e8 Pa), sized for quick tests.
+``default``       odec's own protocol for users' sands (Hertz contacts, E = 1e8 Pa), its grain friction calibrated
+                  on rounded particles against the laboratory (``docs/validation/calibration/``).
 ``dissertation``  chapter 7 of Das's dissertation (PFC2D / PFC3D), as printed, with every choice the text leaves
                   open made and documented here (see ``docs/protocols.md``).
 
@@ -11,6 +12,7 @@ A protocol gives defaults; a campaign key or a command-line option given explici
 from dataclasses import dataclass, field
 
 from ..errors import InputError
+from .settings import ShearSettings
 
 # PFC's linear contact model puts the two bodies' springs in series: two balls (or a ball and a wall) of
 # kn = ks = 1e3 N/m touch with K = 1e3 * 1e3 / (1e3 + 1e3) = 500 N/m (chapter 7.3). In 2D (chapter 7.2) the
@@ -35,6 +37,24 @@ INERTIAL_NUMBER = 4e-3
 # The gap between the box halves is not stated; every material gets the same one, just below the smallest
 # sub-sphere of the Daytona clumps (table 7.8: 0.049 mm across in the smallest size class of D50 0.375 mm, Cu 1.5).
 GAP_MM = 0.04
+# The default protocol (docs/protocols.md), each value from a committed validation:
+# - grain friction 0.25: 1600 spheres give 25.6 +- 0.3 degrees, the middle of the laboratory's 24.4-27 for rounded
+#   particles (0.2: 24.2, 0.3: >= 26.3, 0.5: 30.7; docs/validation/calibration/);
+# - inertial number 2e-3: +0.2 degrees against 1e-3 on those spheres, for half the shear steps (same page);
+# - 1600 grains at the proportions of the dissertation's 800 in 4 x 4 mm (5.04 x 5.04 mm): in the size study the
+#   spheres' angle at 1600 grains is 0.8 degrees above 3200, at 800 1.2 above; 800 Daytona clumps are about 5
+#   degrees above 1600 (docs/validation/rev/). The box is the one a [grid] grains axis gives 1600 grains from 800
+#   in 4 x 4 mm, to the last digit, so campaigns written either way have the same runs;
+# - the calibration's gap between the halves, 0.04 mm (one gap for every material; a much finer sand needs a
+#   narrower one, and the box refuses a gap a sub-sphere could slip into).
+# The quasi-2D layer takes the same grain friction, shear speed and gap (it is not calibrated on its own), and
+# 1664 discs in 24 mm, the largest layer of the size study (19.3 degrees, 1.5 below the dissertation's 416 discs).
+DEFAULT_FRICTION = 0.25
+DEFAULT_INERTIAL_NUMBER = 2e-3
+DEFAULT_GRAINS = 1600
+DEFAULT_BOX_MM = 4.0 * (1600 / 800) ** (1.0 / 3)
+DEFAULT_GRAINS_2D = 1664
+DEFAULT_LENGTH_2D_MM = 12.0 * (1664 / 416) ** (1.0 / 2)
 
 
 def series(k_a, k_b):
@@ -87,6 +107,31 @@ class Protocol:
         dict
         """
         return dict(self.settings.get(dimension, {}))
+
+    def shear_settings(self, dimension=3, **fields):
+        """`ShearSettings` of the protocol's ``dimension``-D test, with ``fields`` given overriding its values.
+
+        ``ShearSettings()`` alone holds each field's bare default (grain friction 0.5, for one); a protocol is the
+        documented set a test should start from.
+
+        Parameters
+        ----------
+        dimension : {2, 3}
+        **fields
+            Any `ShearSettings` fields (sigma_kpa, seed, gradation, ...).
+
+        Returns
+        -------
+        ShearSettings
+
+        Examples
+        --------
+        >>> settings = get_protocol("default").shear_settings(sigma_kpa=150.0)
+        >>> settings.friction, settings.inertial_number, settings.grains, settings.protocol
+        (0.25, 0.002, 1600, 'default')
+        """
+        return ShearSettings(**{**self.settings_for(dimension), "dimension": dimension, "protocol": self.name,
+                                **fields})
 
     def shear_for(self, dimension, rounded):
         """Shear displacement (mm) for rounded (spheres, discs) or angular grains in the protocol's own box.
@@ -147,9 +192,16 @@ def _das_linear(particle_stiffness):
 PROTOCOLS = {
     "default": Protocol(
         name="default",
-        description="odec's default: Hertz contacts (E = 1e8 Pa), pluviated at friction 0.25, constant normal "
-                    "stress on the shear plane, sheared 0.4 of the box length, three assemblies",
-        settings={3: {}, 2: {}},
+        description="odec's default: Hertz contacts (E = 1e8 Pa), grain friction 0.25 (calibrated on rounded "
+                    "particles), inertial number 2e-3, 1600 grains in 5.04 x 5.04 mm (3D) or 1664 discs in 24 mm "
+                    "(2D), gap 0.04 mm, constant normal stress on the shear plane, sheared 0.4 of the box length, "
+                    "three assemblies",
+        settings={
+            3: {"friction": DEFAULT_FRICTION, "inertial_number": DEFAULT_INERTIAL_NUMBER, "grains": DEFAULT_GRAINS,
+                "box_length_mm": DEFAULT_BOX_MM, "box_width_mm": DEFAULT_BOX_MM, "gap_mm": GAP_MM},
+            2: {"friction": DEFAULT_FRICTION, "inertial_number": DEFAULT_INERTIAL_NUMBER,
+                "grains": DEFAULT_GRAINS_2D, "box_length_mm": DEFAULT_LENGTH_2D_MM, "gap_mm": GAP_MM},
+        },
         normal_stress_kpa={3: (150.0, 200.0, 250.0), 2: (50.0, 100.0, 150.0, 200.0)},
         assemblies=3,
     ),

@@ -253,19 +253,19 @@ class ShearSettings:
         d50 = self.gradation.d50_mm
         if self.dimension == 2:
             if self.box_length_mm < 5.0 * d50:
-                raise InputError(f"box length {self.box_length_mm} mm is shorter than five median grains "
+                raise InputError(f"box length {self.box_length_mm:.4g} mm is shorter than five median grains "
                                  f"(D50 = {d50:.4g} mm)")
             area_mm2 = self.grains * float(np.sum(self.gradation.number_fractions(math.pi / 6.0) * math.pi / 4.0
                                                   * np.asarray(self.gradation.sizes_mm) ** 2))
             height = area_mm2 / (0.8 * self.box_length_mm)
             if height < MIN_HEIGHT_GRAINS * d50:
-                raise InputError(f"{self.grains} discs fill the {self.box_length_mm} mm box only about "
+                raise InputError(f"{self.grains} discs fill the {self.box_length_mm:.4g} mm box only about "
                                  f"{height:.3g} mm high; a shear test needs at least {MIN_HEIGHT_GRAINS} grains "
                                  f"of height")
             return
         if min(self.box_length_mm, self.box_width_mm) < 5.0 * d50:
             raise InputError(
-                f"box {self.box_length_mm} x {self.box_width_mm} mm is smaller than five median grains "
+                f"box {self.box_length_mm:.4g} x {self.box_width_mm:.4g} mm is smaller than five median grains "
                 f"(D50 = {d50:.4g} mm); enlarge the box or use smaller grains"
             )
         solid_mm3 = self.grains * float(np.sum(
@@ -274,7 +274,7 @@ class ShearSettings:
         if height < MIN_HEIGHT_GRAINS * d50:
             needed = int(math.ceil(self.grains * MIN_HEIGHT_GRAINS * d50 / height))
             raise InputError(
-                f"{self.grains} grains fill the {self.box_length_mm} x {self.box_width_mm} mm box only about "
+                f"{self.grains} grains fill the {self.box_length_mm:.4g} x {self.box_width_mm:.4g} mm box only about "
                 f"{height:.3g} mm high ({height / d50:.2g} median grains); a shear test needs at least "
                 f"{MIN_HEIGHT_GRAINS} grains of height: use about {needed} grains or a smaller box")
 
