@@ -51,7 +51,7 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False)
                              + (f"{box_mm:g} {box_mm:g}" if own_sample else "the protocol's (" + "; ".join(
                                  f"{name}: {p.settings_for(3)['box_length_mm']:.3g} "
                                  f"{p.settings_for(3)['box_width_mm']:.3g}" for name, p in sorted(PROTOCOLS.items()))
-                                 + ")"))
+                                 + "; scaled with D50 where the protocol says so)"))
     parser.add_argument("--shear-mm", type=float, default=shear_mm,
                         help="shear displacement (mm); default " + ("0.4 x box length, or the protocol's"
                                                                      if shear_mm is None else f"{shear_mm}"))
@@ -99,7 +99,7 @@ def _settings(args):
         gradation = Gradation.from_d50_cu(args.d50_mm, args.cu)
     dimension = getattr(args, "dimension", 3)
     protocol = get_protocol(args.protocol)
-    fields = protocol.settings_for(dimension)
+    fields = protocol.settings_for(dimension, gradation.d50_mm)
     if args.own_sample:  # the command's own sample replaces the protocol's
         fields.update(grains=args.default_grains, box_length_mm=args.default_box_mm, box_width_mm=args.default_box_mm)
     fields.setdefault("grains", args.default_grains)

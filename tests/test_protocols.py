@@ -9,10 +9,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from odec import cli
 from odec.campaigns.plan import plan_campaign, select_runs
 from odec.campaigns.spec import campaign_from_dict, load_campaign
 from odec.errors import InputError
 from odec.shear import analysis
+from odec.shear.gradation import Gradation
 from odec.shear.protocols import PROTOCOLS, get_protocol, series
 from odec.shear.run import ShearTestResult, load_shape
 from odec.shear.series import finish_series
@@ -229,8 +231,6 @@ def test_every_protocol_makes_valid_settings():
 
 
 def test_the_protocols_shear_distance_scales_with_the_box_in_the_cli_as_in_campaigns():
-    from odec import cli
-
     protocol = get_protocol("dissertation")
     assert protocol.shear_for_box(3, False, 4.0) == 2.1 and protocol.shear_for_box(3, False, 2.0) == 1.05
     assert protocol.shear_for_box(2, True, 6.0) == 1.4 and get_protocol("default").shear_for_box(3, True, 2.0) is None
@@ -239,3 +239,29 @@ def test_the_protocols_shear_distance_scales_with_the_box_in_the_cli_as_in_campa
     shape, _ = load_shape("daytona-beach-3d-1")
     settings = cli._protocol_shear(args, cli._settings(args), shape)
     assert settings.shear_mm == 1.05  # half the dissertation's box, half its 2.1 mm
+
+
+def test_the_default_protocol_is_the_calibrated_one_sized_in_grains():
+    # docs/validation/calibration/: grain friction 0.25, inertial number 2e-3; docs/validation/rev/: 1600 grains
+    default = get_protocol("default")
+    s3 = default.shear_settings(3)
+    assert (s3.friction, s3.inertial_number, s3.grains, s3.gap_mm) == (0.25, 2e-3, 1600, 0.04)
+    assert s3.box_length_mm == s3.box_width_mm == 4.0 * 2.0 ** (1.0 / 3.0)  # the 800-grain 4 x 4 mm box, doubled
+    s2 = default.shear_settings(2)
+    assert (s2.friction, s2.grains, s2.box_length_mm) == (0.25, 1664, 24.0)
+    # another sand keeps the sample in grain units: box and gap scale with its D50; the dissertation's box does not
+    fine = default.shear_settings(3, gradation=Gradation.from_d50_cu(0.1875, 1.5))
+    assert fine.box_length_mm == pytest.approx(s3.box_length_mm / 2) and fine.gap_mm == pytest.approx(0.02)
+    assert fine.grains == 1600
+    assert get_protocol("dissertation").settings_for(3, d50_mm=0.1875)["box_length_mm"] == 4.0
+    base = {"campaign": {"name": "fine"}, "material": [{"name": "spheres", "particles": "spheres"}],
+            "grid": {"normal_stress_kpa": [100, 200], "assemblies": 1}, "gradation": {"d50_mm": 0.1875, "cu": 1.5}}
+    (run, _) = plan_campaign(campaign_from_dict(base, REPO / "workflows" / "fine.toml"))
+    assert run.settings.box_length_mm == pytest.approx(fine.box_length_mm)
+    assert run.settings.gap_mm == pytest.approx(0.02)
+    args = cli.build_parser().parse_args(["shear", "--particles", "spheres", "--d50-mm", "0.1875", "-o", "unused"])
+    settings = cli._settings(args)
+    assert settings.box_length_mm == pytest.approx(fine.box_length_mm) and settings.gap_mm == pytest.approx(0.02)
+    # the command-line default is the protocol's, and odec demo keeps its own small sample
+    demo = cli._settings(cli.build_parser().parse_args(["demo"]))
+    assert (demo.grains, demo.box_length_mm) == (cli.DEMO_GRAINS, cli.DEMO_BOX_MM)

@@ -111,7 +111,7 @@ def common_gap_mm(campaign, dimension, shapes, gradation):
     box = campaign.box if dimension == 3 else campaign.box_2d
     if box.get("gap_mm") is not None:
         return float(box["gap_mm"])
-    protocol_gap = get_protocol(campaign.protocol).settings_for(dimension).get("gap_mm")
+    protocol_gap = get_protocol(campaign.protocol).settings_for(dimension, gradation.d50_mm).get("gap_mm")
     if protocol_gap is not None:
         return float(protocol_gap)
     probe = _settings(campaign, dimension, campaign.normal_stress_kpa[0], campaign.first_seed, gradation,

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError
+from ..shear.gradation import Gradation
 from ..shear.settings import SETTINGS, settings_in_table
 from ..validation import no_control_characters
 from ..shear.protocols import PROTOCOLS, get_protocol
@@ -378,7 +379,6 @@ def campaign_from_dict(data, source, *, output=None, text=""):
     output = Path(output) if output is not None else Path(out)
 
     protocol = PROTOCOLS[head.get("protocol", str, "default", choices=tuple(sorted(PROTOCOLS)))]
-    p3, p2 = protocol.settings_for(3), protocol.settings_for(2)
     materials_data = data.get("material")
     if not isinstance(materials_data, list) or not materials_data:
         top.fail("needs at least one [[material]] table")
@@ -407,14 +407,6 @@ def campaign_from_dict(data, source, *, output=None, text=""):
         if not set(m.dimensions()) & set(dims):
             top.fail(f"material {m.name!r} runs in {list(m.dimensions())}D only, the grid asks for {list(dims)}D")
 
-    box = _box(source, "box", data.get("box", {}), {"grains": p3.get("grains", 800),
-                                                     "length_mm": p3.get("box_length_mm", 4.0),
-                                                     "width_mm": p3.get("box_width_mm", 4.0),
-                                                     "shear_mm": None, "gap_mm": None}, planar=False)
-    planar_defaults = ({"grains": p2["grains"], "length_mm": p2["box_length_mm"], "shear_mm": None, "gap_mm": None}
-                       if "grains" in p2 else {k: v for k, v in box.items() if k != "width_mm"})
-    box_2d = _box(source, "box_2d", data.get("box_2d", {}), planar_defaults, planar=True)
-
     g = _Reader(source, "gradation", data.get("gradation", {}))
     g.allow(("d50_mm", "cu", "classes", "sizes_mm", "fractions"))
     sizes, fractions = g.numbers("sizes_mm"), g.numbers("fractions")
@@ -426,6 +418,23 @@ def campaign_from_dict(data, source, *, output=None, text=""):
                  {"d50_mm": g.get("d50_mm", float, 0.375, low=1e-4, high=100.0),
                   "cu": g.get("cu", float, 1.5, low=1.0, high=100.0), "classes": g.get("classes", int, 5, low=1,
                                                                                         high=50)})
+    # a protocol whose box and gap scale with the grains' D50 sizes them for this campaign's gradation
+    if sizes is not None:
+        try:
+            d50 = Gradation.from_sizes(sizes, fractions).d50_mm
+        except InputError as error:
+            g.fail(str(error))
+    else:
+        d50 = gradation["d50_mm"]
+    p3, p2 = protocol.settings_for(3, d50), protocol.settings_for(2, d50)
+    box = _box(source, "box", data.get("box", {}), {"grains": p3.get("grains", 800),
+                                                     "length_mm": p3.get("box_length_mm", 4.0),
+                                                     "width_mm": p3.get("box_width_mm", 4.0),
+                                                     "shear_mm": None, "gap_mm": None}, planar=False)
+    planar_defaults = ({"grains": p2["grains"], "length_mm": p2["box_length_mm"], "shear_mm": None, "gap_mm": None}
+                       if "grains" in p2 else {k: v for k, v in box.items() if k != "width_mm"})
+    box_2d = _box(source, "box_2d", data.get("box_2d", {}), planar_defaults, planar=True)
+
     contact = _settings_table(source, "contact", data)
     numerics = _settings_table(source, "numerics", data)
     loading = _settings_table(source, "loading", data)

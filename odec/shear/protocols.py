@@ -44,12 +44,14 @@ GAP_MM = 0.04
 # - 1600 grains at the proportions of the dissertation's 800 in 4 x 4 mm (5.04 x 5.04 mm): in the size study the
 #   spheres' angle at 1600 grains is 0.8 degrees above 3200, at 800 1.2 above; 800 Daytona clumps are about 5
 #   degrees above 1600 (docs/validation/rev/). The box is the one a [grid] grains axis gives 1600 grains from 800
-#   in 4 x 4 mm, to the last digit, so campaigns written either way have the same runs;
+#   in 4 x 4 mm, to the last digit, so campaigns written either way have the same runs. For a sand of another
+#   D50 the box (and the gap) scale with it: the same 1600 grains in 13.4 D50 x 13.4 D50;
 # - the calibration's gap between the halves, 0.04 mm (one gap for every material; a much finer sand needs a
 #   narrower one, and the box refuses a gap a sub-sphere could slip into).
 # The quasi-2D layer takes the same grain friction, shear speed and gap (it is not calibrated on its own), and
 # 1664 discs in 24 mm, the largest layer of the size study (19.3 degrees, 1.5 below the dissertation's 416 discs).
 DEFAULT_FRICTION = 0.25
+DEFAULT_D50_MM = 0.375  # the box and gap below are for this D50; a test of another sand scales them with its D50
 DEFAULT_INERTIAL_NUMBER = 2e-3
 DEFAULT_GRAINS = 1600
 DEFAULT_BOX_MM = 4.0 * (1600 / 800) ** (1.0 / 3)
@@ -94,19 +96,39 @@ class Protocol:
     assemblies: int = 1
     shear_mm: dict = field(default_factory=dict)
     sources: tuple = ()
+    # when set, the box and gap in ``settings`` are for grains of this D50 (mm) and scale with a test's own D50,
+    # so every sand gets the same sample in grain units; None: they are fixed lengths (the dissertation's box)
+    reference_d50_mm: float | None = None
 
-    def settings_for(self, dimension):
+    def settings_for(self, dimension, d50_mm=None):
         """The protocol's `ShearSettings` fields for the ``dimension``-D test (a copy).
 
         Parameters
         ----------
         dimension : {2, 3}
+        d50_mm : float, optional
+            The test's median grain size (mm). With a protocol whose lengths scale (``reference_d50_mm``), the box
+            and the gap are scaled by d50_mm / reference_d50_mm (rounded to 9 decimals, so the reference D50
+            itself gives them unchanged); without it, they are the reference D50's.
 
         Returns
         -------
         dict
+
+        Examples
+        --------
+        >>> f"{get_protocol('default').settings_for(3, d50_mm=0.1875)['box_length_mm']:.3f}"
+        '2.520'
+        >>> get_protocol("dissertation").settings_for(3, d50_mm=0.1875)["box_length_mm"]
+        4.0
         """
-        return dict(self.settings.get(dimension, {}))
+        fields = dict(self.settings.get(dimension, {}))
+        if self.reference_d50_mm is not None and d50_mm is not None:
+            scale = round(d50_mm / self.reference_d50_mm, 9)
+            for key in _SCALED_LENGTHS:
+                if key in fields:
+                    fields[key] *= scale
+        return fields
 
     def shear_settings(self, dimension=3, **fields):
         """`ShearSettings` of the protocol's ``dimension``-D test, with ``fields`` given overriding its values.
@@ -130,7 +152,8 @@ class Protocol:
         >>> settings.friction, settings.inertial_number, settings.grains, settings.protocol
         (0.25, 0.002, 1600, 'default')
         """
-        return ShearSettings(**{**self.settings_for(dimension), "dimension": dimension, "protocol": self.name,
+        d50 = fields["gradation"].d50_mm if "gradation" in fields else None
+        return ShearSettings(**{**self.settings_for(dimension, d50), "dimension": dimension, "protocol": self.name,
                                 **fields})
 
     def shear_for(self, dimension, rounded):
@@ -175,6 +198,8 @@ class Protocol:
         return shear
 
 
+_SCALED_LENGTHS = ("box_length_mm", "box_width_mm", "gap_mm")
+
 # the dissertation keeps the vertical force constant (L1041, L1097): stresses are forces over the nominal area
 _COMMON = {"normal_load": "force", "friction": 0.5, "density": 2500.0, "restitution": 0.5,
            "inertial_number": INERTIAL_NUMBER, "wall_friction": 0.0}
@@ -194,14 +219,15 @@ PROTOCOLS = {
         name="default",
         description="odec's default: Hertz contacts (E = 1e8 Pa), grain friction 0.25 (calibrated on rounded "
                     "particles), inertial number 2e-3, 1600 grains in 5.04 x 5.04 mm (3D) or 1664 discs in 24 mm "
-                    "(2D), gap 0.04 mm, constant normal stress on the shear plane, sheared 0.4 of the box length, "
-                    "three assemblies",
+                    "(2D), gap 0.04 mm (box and gap for D50 0.375 mm, scaled with a sand's D50), constant normal "
+                    "stress on the shear plane, sheared 0.4 of the box length, three assemblies",
         settings={
             3: {"friction": DEFAULT_FRICTION, "inertial_number": DEFAULT_INERTIAL_NUMBER, "grains": DEFAULT_GRAINS,
                 "box_length_mm": DEFAULT_BOX_MM, "box_width_mm": DEFAULT_BOX_MM, "gap_mm": GAP_MM},
             2: {"friction": DEFAULT_FRICTION, "inertial_number": DEFAULT_INERTIAL_NUMBER,
                 "grains": DEFAULT_GRAINS_2D, "box_length_mm": DEFAULT_LENGTH_2D_MM, "gap_mm": GAP_MM},
         },
+        reference_d50_mm=DEFAULT_D50_MM,
         normal_stress_kpa={3: (150.0, 200.0, 250.0), 2: (50.0, 100.0, 150.0, 200.0)},
         assemblies=3,
     ),
