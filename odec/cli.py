@@ -14,6 +14,8 @@ from .validation import no_control_characters
 DEMO_GRAINS = 250
 DEMO_BOX_MM = 2.8
 DEMO_SHEAR_MM = None  # the default, 0.4 of the box length
+DEFAULT_D50_MM = 0.375  # mm, the dissertation's mean size (and the default protocol's reference D50)
+DEFAULT_CU = 1.5
 
 
 def _setting_help(setting, default):
@@ -42,8 +44,10 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False)
     parser.add_argument("--assemblies", type=int, default=None,
                         help="assemblies (seeds seed, seed+1, ...), each with its own envelope, and the mean "
                              "angle with its 95 %% interval; default the protocol's, 3")
-    parser.add_argument("--d50-mm", type=float, default=0.375, help="median grain size (mm), default 0.375")
-    parser.add_argument("--cu", type=float, default=1.5, help="uniformity coefficient D60/D10, default 1.5")
+    parser.add_argument("--d50-mm", type=float, help=f"median grain size (mm), default {DEFAULT_D50_MM}"
+                                                    + ("" if own_sample else " (with --sample: the sample's own)"))
+    parser.add_argument("--cu", type=float, help=f"uniformity coefficient D60/D10, default {DEFAULT_CU}"
+                                               + ("" if own_sample else " (with --sample: the sample's own)"))
     parser.add_argument("--sizes-mm", type=float, nargs="+", help="explicit size classes (mm), with --fractions")
     parser.add_argument("--fractions", type=float, nargs="+", help="mass fractions of --sizes-mm")
     parser.add_argument("--box-mm", type=float, nargs=2, metavar=("L", "W"),
@@ -96,7 +100,7 @@ def _settings(args):
             raise OdecError("--sizes-mm and --fractions go together, one fraction per size")
         gradation = Gradation.from_sizes(args.sizes_mm, args.fractions)
     else:
-        gradation = Gradation.from_d50_cu(args.d50_mm, args.cu)
+        gradation = Gradation.from_d50_cu(*_d50_cu(args))
     dimension = getattr(args, "dimension", 3)
     protocol = get_protocol(args.protocol)
     fields = protocol.settings_for(dimension, gradation.d50_mm)
@@ -113,6 +117,31 @@ def _settings(args):
     return ShearSettings(seed=args.seed, gradation=gradation, box_length_mm=box[0], box_width_mm=box[1],
                          shear_displacement_mm=args.shear_mm, sigma_kpa=args.sigma_kpa[0], dimension=dimension,
                          protocol=protocol.name, **fields)
+
+
+def _d50_cu(args):
+    """(D50 mm, Cu) of the test: the options', each defaulting to odec's 0.375 mm and 1.5."""
+    return (DEFAULT_D50_MM if args.d50_mm is None else args.d50_mm, DEFAULT_CU if args.cu is None else args.cu)
+
+
+def _sample_gradation(args):
+    """``--sample`` without --d50-mm, --cu or --sizes-mm: the sample's own recorded D50 and Cu go into ``args``
+    (the protocol then sizes the box for them). A sample without a recorded gradation keeps odec's defaults, and
+    the command says so."""
+    from .library.store import open_library
+
+    if args.d50_mm is not None or args.cu is not None or args.sizes_mm:
+        if args.sample_gradation:
+            raise OdecError("--sample-gradation takes the sample's own D50 and Cu; do not give --d50-mm, --cu or "
+                            "--sizes-mm with it")
+        return
+    with open_library(args.db, write=False) as library:
+        row = library.sample(args.sample)
+    if row["d50_mm"] is None or row["cu"] is None:
+        if args.sample_gradation:
+            raise OdecError(f"sample {row['name']!r} has no recorded D50 and Cu; give --d50-mm and --cu")
+        return
+    args.d50_mm, args.cu = row["d50_mm"], row["cu"]
 
 
 def _protocol_shear(args, settings, shape):
@@ -136,22 +165,13 @@ def _progress(runs):
 
 def _library_shape(args, settings):
     """``--sample``: an assembly of the sample's clumps from the shape library -> (settings, shape)."""
-    from dataclasses import replace
-
     from .library.assembly import draw_assembly
     from .library.store import open_library
-    from .shear.gradation import Gradation, gradation_statement
+    from .shear.gradation import gradation_statement
 
     with open_library(args.db, write=False) as library:
         row = library.sample(args.sample)
-        nominal = (args.d50_mm, args.cu)
-        if args.sample_gradation:
-            if row["d50_mm"] is None or row["cu"] is None:
-                raise OdecError(f"sample {row['name']!r} has no recorded D50 and Cu; give --d50-mm and --cu")
-            settings = replace(settings, gradation=Gradation.from_d50_cu(row["d50_mm"], row["cu"]))
-            nominal = (row["d50_mm"], row["cu"])
-        elif args.sizes_mm:
-            nominal = (settings.gradation.d50_mm, settings.gradation.cu)
+        nominal = (settings.gradation.d50_mm, settings.gradation.cu) if args.sizes_mm else _d50_cu(args)
         if settings.seed == args.seed:  # said once, for the first assembly
             print(f"odec shear: {gradation_statement(row, *nominal)}")
         assembly = draw_assembly(library, args.sample, len(settings.gradation.sizes_mm), dimension=args.dimension,
@@ -169,6 +189,8 @@ def cmd_shear(args):
     from .shear.setup import sample_size
     from .stats import mean_spread
 
+    if args.sample:
+        _sample_gradation(args)
     settings = _settings(args)
     if args.sample:
         settings, shape = _library_shape(args, settings)
@@ -596,7 +618,8 @@ def build_parser():
     p.add_argument("--shapes", type=int, default=8, help="with --sample: clump shapes per assembly, default 8")
     p.add_argument("--coverage", type=float, help="with --sample: only clumps made for this coverage target")
     p.add_argument("--sample-gradation", action="store_true",
-                   help="with --sample: the sample's own D50 and Cu instead of --d50-mm/--cu")
+                   help="with --sample: insist on the sample's own D50 and Cu (the default when --d50-mm, --cu and "
+                        "--sizes-mm are not given; an error when the sample has none recorded)")
     p.add_argument("--db", help="with --sample: library file (default $ODEC_LIBRARY or ~/.local/share/odec/...)")
     p.add_argument("--dimension", type=int, choices=[2, 3], default=3,
                    help="3: the 3D box; 2: a monolayer of discs or 2D clumps between frictionless planes, the "

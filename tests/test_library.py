@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from skimage.draw import ellipse
 
+from odec import cli
 from odec.cli import main
 from odec.errors import InputError
 from odec.library.assembly import draw_assembly
@@ -396,3 +397,25 @@ def test_first_use_by_concurrent_processes_finds_the_builtin_samples(tmp_path):
         out, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, err
         assert "Daytona Beach" in out
+
+
+def test_shear_from_the_library_takes_the_samples_own_gradation_and_sizes_the_box_for_it(tmp_path):
+    db = tmp_path / "library.sqlite"
+    ShapeLibrary(db).close()
+    row = {"d50_mm": 0.13, "cu": 1.875}  # Daytona Beach, as the dissertation's table 3.1 gives it
+    parse = cli.build_parser().parse_args
+    args = parse(["shear", "--sample", "Daytona Beach", "--db", str(db), "-o", "unused"])
+    cli._sample_gradation(args)
+    settings = cli._settings(args)
+    assert settings.gradation.d50_mm == pytest.approx(row["d50_mm"]) and settings.grains == 1600
+    # the default protocol's 1600 grains in 13.4 D50 square, the gap scaled alike
+    assert settings.box_length_mm == pytest.approx(4.0 * 2 ** (1 / 3) * 0.13 / 0.375)
+    assert settings.gap_mm == pytest.approx(0.04 * 0.13 / 0.375)
+    # a gradation given on the command line wins, and --sample-gradation refuses to be overridden
+    args = parse(["shear", "--sample", "Daytona Beach", "--db", str(db), "--cu", "1.2", "-o", "unused"])
+    cli._sample_gradation(args)
+    assert cli._settings(args).gradation.d50_mm == pytest.approx(0.375)
+    args = parse(["shear", "--sample", "Daytona Beach", "--db", str(db), "--d50-mm", "0.3", "--sample-gradation",
+                  "-o", "unused"])
+    with pytest.raises(cli.OdecError, match="--sample-gradation"):
+        cli._sample_gradation(args)
