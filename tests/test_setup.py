@@ -181,3 +181,26 @@ def test_a_shear_that_stops_after_its_peak_runs_in_whole_chunks_and_leaves_other
     both = replace(stopping, target_void_ratio=0.6)
     script = make_input_set(both, GrainShape.sphere()).files["in.shear"]
     assert "include         density.in" in script and "include         shear_stop.in" in script
+
+
+def test_a_short_history_interval_gives_the_consolidation_criterion_a_window_of_a_whole_chunk():
+    from dataclasses import replace
+
+    from odec.shear.setup import CRITERION_MIN_CHUNK_FRACTION
+
+    def variables(files):
+        return dict(line.split()[1::2] for line in files["params.in"].splitlines() if line.startswith("variable"))
+
+    plain = ShearSettings()
+    before = make_input_set(plain, GrainShape.sphere()).files
+    assert int(variables(before)["nhist"]) >= CRITERION_MIN_CHUNK_FRACTION * int(variables(before)["cons_chunk"])
+    assert "cons_window" not in variables(before) and "avg_cons" not in before["in.shear"]
+    assert "ferr_avg equal 1.0-f_avg[1]/" in before["in.shear"]  # the template as it is
+    short = make_input_set(replace(plain, shear_displacement_mm=0.02), GrainShape.sphere()).files
+    nhist, chunk, window = (int(variables(short)[k]) for k in ("nhist", "cons_chunk", "cons_window"))
+    assert nhist < CRITERION_MIN_CHUNK_FRACTION * chunk
+    assert chunk <= nhist * window < chunk + nhist  # whole history intervals spanning one consolidation chunk
+    script = short["in.shear"]
+    assert "fix             avg_cons all ave/time 1 ${nhist} ${nhist} f_platen[3] ave window ${cons_window}" in script
+    assert script.count("variable        ferr_avg equal") == 1 and "ferr_avg equal 1.0-f_avg_cons/" in script
+    assert script.index("fix             avg_cons") < script.index("include         consolidate.in")

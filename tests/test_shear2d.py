@@ -11,6 +11,7 @@ from odec.errors import InputError
 from odec.liggghts.parsers import parse_dump_custom
 from odec.shear.analysis import out_of_plane_displacement
 from odec.shear.gradation import Gradation
+from odec.shear.protocols import get_protocol
 from odec.shear.run import load_shape, run_shear_test
 from odec.shear.setup import LAYER_WIDTH_FACTOR, GrainShape, ShearSettings, make_input_set
 
@@ -112,3 +113,19 @@ def test_compare_puts_2d_beside_3d(tmp_path, capsys):
     angles = [float(word.rstrip("°")) for word in line.split()[2:4]]
     assert all(0 < a < 60 for a in angles)
     assert main(["compare", str(tmp_path)]) == 1  # not a shear folder
+
+
+@pytest.mark.liggghts
+def test_a_very_short_shear_judges_its_consolidation_on_the_mean_platen_force(tmp_path):
+    """A shear of 0.01 mm records every step (history interval 1): the consolidation criterion still averages the
+    platen force over a whole consolidation chunk (before, it saw one step's force, 127-148 % off on soft linear
+    contacts, and every such test reported a failed consolidation)."""
+    fields = {**get_protocol("dissertation").settings_for(2), "grains": 120, "box_length_mm": 5.0}
+    settings = ShearSettings(dimension=2, protocol="dissertation", sigma_kpa=100.0, seed=2,
+                             shear_displacement_mm=0.01, **fields)
+    shape, _ = load_shape("discs", dimension=2)
+    params = make_input_set(settings, shape).parameters
+    assert params["derived"]["history_every"] == 1
+    result = run_shear_test(settings, shape, tmp_path / "short")
+    assert result.steady
+    assert result.summary.sigma_mean_kpa == pytest.approx(100.0, rel=0.05)

@@ -56,6 +56,18 @@ STOP_CHUNKS = 40
 STOP_RISE = 0.01
 STOP_QUARTER = 0.25
 STOP_MIN_FRACTION = 0.1
+# The consolidation criterion (consolidate.in) judges the platen force averaged over the last history interval when
+# that interval is at least CRITERION_MIN_CHUNK_FRACTION of a consolidation chunk, and over as many history
+# intervals as make one whole chunk when it is shorter. On a servoed platen the force can run a limit cycle whose
+# period is the chunk itself (each `run` restarts the servo's motion): measured on 1600 spheres at 250 kPa and
+# inertial number 4e-3 (history interval 25 steps, chunk 200), the 25-step means swung from 0.96 to 1.02 of the
+# target with the chunk's period, the check always saw the same phase (2.2 % above the target, outside the 2 %
+# tolerance) and 2 of 3 consolidations were reported as failed while the chunk's mean held the target within
+# 0.3 %. With one-step intervals (a very short shear) the check saw single steps, 127-148 % off. The whole chunk
+# is the sound window; the history interval is kept where it was measured to work, so that the committed
+# validation keeps its inputs: every committed run whose interval was 0.195 of a chunk or more (up to 2.5
+# chunks; 306 runs) consolidated steadily.
+CRITERION_MIN_CHUNK_FRACTION = 0.19
 
 
 def rayleigh_time(radius_m, density, youngs_modulus_pa, poisson_ratio):
@@ -539,12 +551,15 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         # quasi-2D discs are plain spheres whose out-of-plane force is zeroed (fix setforce, see the template)
         "planar": int(two_d and shape.is_sphere),
     }
+    criterion_window = _criterion_window(d.history_every, cons_chunk)
+    if criterion_window > 1:  # only then: the inputs (and keys) of other runs stay the same
+        params["cons_window"] = criterion_window
     if settings.target_void_ratio is not None:  # only then: the inputs (and keys) of other runs stay the same
         params.update(_density_variables(settings, shape, d, L, W))
     if settings.stop_after_peak:  # likewise
         params.update(_stop_variables(settings, d, L))
     files = {
-        "in.shear": _script(settings),
+        "in.shear": _script(settings, own_criterion_window=criterion_window > 1),
         "params.in": "# odec: parameters of this run (SI units). Generated; edit in.shear's logic, not these.\n"
         + _variables(params),
         "contact.in": _contact_text(settings, shape),
@@ -597,17 +612,37 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     return ShearInputSet(files=files, parameters=parameters)
 
 
-def _script(settings):
+def _criterion_window(history_every, cons_chunk):
+    """How many history intervals the consolidation criterion averages the platen force over: 1 when an interval
+    is at least `CRITERION_MIN_CHUNK_FRACTION` of a consolidation chunk, else enough intervals to span a chunk."""
+    if history_every >= CRITERION_MIN_CHUNK_FRACTION * cons_chunk:
+        return 1
+    return int(math.ceil(cons_chunk / history_every))
+
+
+def _script(settings, *, own_criterion_window=False):
     """The main script: the template, with the densification stage (``density.in``) after the preparation's
-    consolidation when the test has a target void ratio, and the shear in chunks that stop after the peak
-    (``shear_stop.in``) when it asks for that. Tests without either get the template as it is."""
+    consolidation when the test has a target void ratio, the shear in chunks that stop after the peak
+    (``shear_stop.in``) when it asks for that, and the consolidation criterion averaged over a window of its own
+    (``cons_window`` history intervals, see `CRITERION_MIN_CHUNK_FRACTION`) when the history interval is short.
+    Tests without any of these get the template as it is."""
     script = template_text("shear3d.in")
+    if own_criterion_window:
+        script = script.replace(_one_line(script, "variable        ferr_avg equal"), _CRITERION_LINES)
     if settings.target_void_ratio is not None:
         line = _one_line(script, 'print           "ODEC_CONSOLIDATED stage=preparation')
         script = script.replace(line, line + "include         density.in\n")
     if settings.stop_after_peak:
         script = script.replace(_one_line(script, "run             ${nshear}"), "include         shear_stop.in\n")
     return script
+
+
+_CRITERION_LINES = """\
+# (odec: the history interval is short against a consolidation chunk, so the criterion averages the platen force
+# over the last cons_window intervals, one whole chunk: a limit cycle of the chunk's period averages out)
+fix             avg_cons all ave/time 1 ${nhist} ${nhist} f_platen[3] ave window ${cons_window}
+variable        ferr_avg equal 1.0-f_avg_cons/(${sigma}*${W}*(${L}-${area_shrink}*f_upper[7]))
+"""
 
 
 def _one_line(script, start):
