@@ -1,0 +1,44 @@
+"""The committed validation stays reproducible: every workflow behind a committed results table still plans the
+runs of that table, key for key (the same input files), so `--only` and `--recorded` find them and a change of
+odec that would alter a committed run's inputs (a template, a constant, a protocol's default) shows here."""
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from odec.campaigns.plan import plan_campaign
+from odec.campaigns.spec import load_campaign
+
+REPO = Path(__file__).resolve().parents[1]
+VALIDATION = REPO / "docs" / "validation"
+
+
+def _committed_table(campaign):
+    """The committed results.csv of a workflow: docs/validation/ + its output under odec-campaigns/, or, for the
+    sensitivity runs, docs/validation/sensitivity/reports/NAME-results.csv."""
+    folder = Path(*Path(campaign.output).parts[1:])  # odec-campaigns/X -> X
+    for path in (VALIDATION / folder / "results.csv",
+                 VALIDATION / folder.parent / "reports" / f"{folder.name}-results.csv"):
+        if path.exists():
+            return path
+    return None
+
+
+WORKFLOWS = sorted(p.relative_to(REPO).as_posix() for p in (REPO / "workflows").rglob("*.toml"))
+COMMITTED = [w for w in WORKFLOWS if _committed_table(load_campaign(REPO / w)) is not None]
+
+
+def test_the_committed_validation_covers_the_shipped_studies():
+    assert {"workflows/table7_1.toml", "workflows/table7_2.toml", "workflows/size/spheres-3d.toml",
+            "workflows/size/daytona-3d.toml", "workflows/size/discs-2d.toml",
+            "workflows/calibration/rounded-mu-0.25.toml", "workflows/sensitivity/base.toml"} <= set(COMMITTED)
+
+
+@pytest.mark.parametrize("workflow", COMMITTED)
+def test_a_committed_table_is_planned_by_its_workflow_key_for_key(workflow):
+    campaign = load_campaign(REPO / workflow)
+    table = pd.read_csv(_committed_table(campaign), dtype={"key": str, "label": str})
+    planned = {run.key: run.label for run in plan_campaign(campaign)}
+    missing = [f"{label} ({key})" for key, label in zip(table["key"], table["label"]) if planned.get(key) != label]
+    assert not missing, f"{workflow}: committed runs no longer planned: {missing}"
