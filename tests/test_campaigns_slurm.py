@@ -56,9 +56,11 @@ def test_a_task_killed_by_scancel_is_reported_and_run_again(tmp_path, slurm):
     import time
 
     campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1)
-    # a slow shear (about half a minute of LIGGGHTS), so the task is still running when it is cancelled
+    # a slower shear (about a minute of LIGGGHTS, 330,000 steps), so the task is still running when it is cancelled
+    # at the start of its settling; the run is repeated to its end below (at inertial number 1e-5 that repeat took
+    # 7 of the 10 minutes allowed)
     campaign_file.write_text(campaign_file.read_text().replace("shear_mm = 0.06", "shear_mm = 0.3")
-                             .replace("history_rows = 60", "history_rows = 60\ninertial_number = 1e-5"))
+                             .replace("history_rows = 60", "history_rows = 60\ninertial_number = 1e-4"))
     out = tmp_path / "cancelled"
     log = open(tmp_path / "campaign.log", "w")
     proc = subprocess.Popen(ODEC + ["campaign", "run", str(campaign_file), "--output", str(out), "--executor",
