@@ -14,8 +14,6 @@ from .validation import no_control_characters
 DEMO_GRAINS = 250
 DEMO_BOX_MM = 2.8
 DEMO_SHEAR_MM = None  # the default, 0.4 of the box length
-DEFAULT_D50_MM = 0.375  # mm, the dissertation's mean size (and the default protocol's reference D50)
-DEFAULT_CU = 1.5
 
 
 def _setting_help(setting, default):
@@ -30,6 +28,7 @@ def _setting_help(setting, default):
 def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False):
     """The shear-test options. ``grains`` and ``box_mm`` are the sample when the protocol sets none, or always
     with ``own_sample`` (a command with a sample of its own, as the demo's)."""
+    from .shear.gradation import DEFAULT_CU, DEFAULT_D50_MM
     from .shear.protocols import PROTOCOLS
     from .shear.settings import SETTINGS, default_of
 
@@ -120,7 +119,9 @@ def _settings(args):
 
 
 def _d50_cu(args):
-    """(D50 mm, Cu) of the test: the options', each defaulting to odec's 0.375 mm and 1.5."""
+    """(D50 mm, Cu) of the test: the options', each defaulting to odec's (0.375 mm and 1.5)."""
+    from .shear.gradation import DEFAULT_CU, DEFAULT_D50_MM
+
     return (DEFAULT_D50_MM if args.d50_mm is None else args.d50_mm, DEFAULT_CU if args.cu is None else args.cu)
 
 

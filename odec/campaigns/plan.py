@@ -5,7 +5,8 @@ changes the keys of exactly the runs it changes."""
 from dataclasses import dataclass
 
 from ..errors import InputError
-from ..shear.gradation import Gradation, gradation_statement
+from ..shear.gradation import gradation_statement
+from .spec import gradation_from_table
 from ..shear.setup import GrainShape, ShearSettings, default_gap_mm, run_key
 from ..shear.protocols import get_protocol
 from ..shear.run import load_shape
@@ -66,10 +67,7 @@ def campaign_gradation(campaign):
     >>> f"{gradation.d50_mm:.3f} mm, {len(gradation.sizes_mm)} classes"
     '0.375 mm, 5 classes'
     """
-    g = campaign.gradation
-    if "sizes_mm" in g:
-        return Gradation.from_sizes(g["sizes_mm"], g["fractions"])
-    return Gradation.from_d50_cu(g["d50_mm"], g["cu"], classes=g["classes"])
+    return gradation_from_table(campaign.gradation)
 
 
 def _settings(campaign, dimension, sigma, seed, gradation, sample, *, rounded, gap_mm):

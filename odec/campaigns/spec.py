@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError
-from ..shear.gradation import Gradation
+from ..shear.gradation import DEFAULT_CU, DEFAULT_D50_MM, Gradation
 from ..shear.settings import SETTINGS, settings_in_table
 from ..validation import no_control_characters
 from ..shear.protocols import PROTOCOLS, get_protocol
@@ -291,6 +291,36 @@ def _box(source, path, table, defaults, *, planar):
     return box
 
 
+def gradation_from_table(table):
+    """The `Gradation` a campaign's ``[gradation]`` table gives (as `Campaign.gradation` holds it): sizes and mass
+    fractions, or D50, Cu and classes.
+
+    Parameters
+    ----------
+    table : dict
+        ``{"sizes_mm": [...], "fractions": [...]}`` or ``{"d50_mm": ..., "cu": ..., "classes": ...}`` (mm).
+
+    Returns
+    -------
+    Gradation
+
+    Raises
+    ------
+    InputError
+        For sizes or fractions that make no gradation.
+
+    Examples
+    --------
+    >>> f"{gradation_from_table({'sizes_mm': [0.2, 0.4], 'fractions': [0.5, 0.5]}).d50_mm:.3f}"
+    '0.283'
+    >>> len(gradation_from_table({"d50_mm": 0.375, "cu": 1.5, "classes": 5}).sizes_mm)
+    5
+    """
+    if "sizes_mm" in table:
+        return Gradation.from_sizes(table["sizes_mm"], table["fractions"])
+    return Gradation.from_d50_cu(table["d50_mm"], table["cu"], classes=table["classes"])
+
+
 def load_campaign(path, *, output=None):
     r"""Read and validate the campaign file at ``path``.
 
@@ -415,17 +445,14 @@ def campaign_from_dict(data, source, *, output=None, text=""):
     if sizes is not None and any(k in data.get("gradation", {}) for k in ("d50_mm", "cu", "classes")):
         g.fail("give d50_mm/cu/classes or sizes_mm/fractions, not both")
     gradation = ({"sizes_mm": sizes, "fractions": fractions} if sizes is not None else
-                 {"d50_mm": g.get("d50_mm", float, 0.375, low=1e-4, high=100.0),
-                  "cu": g.get("cu", float, 1.5, low=1.0, high=100.0), "classes": g.get("classes", int, 5, low=1,
+                 {"d50_mm": g.get("d50_mm", float, DEFAULT_D50_MM, low=1e-4, high=100.0),
+                  "cu": g.get("cu", float, DEFAULT_CU, low=1.0, high=100.0), "classes": g.get("classes", int, 5, low=1,
                                                                                         high=50)})
     # a protocol whose box and gap scale with the grains' D50 sizes them for this campaign's gradation
-    if sizes is not None:
-        try:
-            d50 = Gradation.from_sizes(sizes, fractions).d50_mm
-        except InputError as error:
-            g.fail(str(error))
-    else:
-        d50 = gradation["d50_mm"]
+    try:
+        d50 = gradation_from_table(gradation).d50_mm
+    except InputError as error:
+        g.fail(str(error))
     p3, p2 = protocol.settings_for(3, d50), protocol.settings_for(2, d50)
     box = _box(source, "box", data.get("box", {}), {"grains": p3.get("grains", 800),
                                                      "length_mm": p3.get("box_length_mm", 4.0),

@@ -12,6 +12,11 @@ from ..validation import positive_integer, positive_number
 
 _NORMAL = NormalDist()  # the standard library's; scipy.stats alone takes 1.4 s to import here
 
+# odec's gradation when none is given (the settings' default, campaigns' [gradation], odec shear's --d50-mm/--cu):
+# the dissertation's mean size (0.375 mm) and a uniform sand
+DEFAULT_D50_MM = 0.375
+DEFAULT_CU = 1.5
+
 
 @dataclass(frozen=True)
 class Gradation:

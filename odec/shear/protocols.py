@@ -12,6 +12,7 @@ A protocol gives defaults; a campaign key or a command-line option given explici
 from dataclasses import dataclass, field
 
 from ..errors import InputError
+from .gradation import DEFAULT_D50_MM
 from .settings import ShearSettings
 
 # PFC's linear contact model puts the two bodies' springs in series: two balls (or a ball and a wall) of
@@ -37,7 +38,8 @@ INERTIAL_NUMBER = 4e-3
 # The gap between the box halves is not stated; every material gets the same one, just below the smallest
 # sub-sphere of the Daytona clumps (table 7.8: 0.049 mm across in the smallest size class of D50 0.375 mm, Cu 1.5).
 GAP_MM = 0.04
-# The default protocol (docs/protocols.md), each value from a committed validation:
+# The default protocol (docs/protocols.md), each value from a committed validation. Its box and gap are for odec's
+# default D50 (0.375 mm); a test of another sand scales them with its D50.
 # - grain friction 0.25: 1600 spheres give 25.6 +- 0.3 degrees, the middle of the laboratory's 24.4-27 for rounded
 #   particles (0.2: 24.2, 0.3: >= 26.3, 0.5: 30.7; docs/validation/calibration/);
 # - inertial number 2e-3: +0.2 degrees against 1e-3 on those spheres, for half the shear steps (same page);
@@ -51,7 +53,6 @@ GAP_MM = 0.04
 # The quasi-2D layer takes the same grain friction, shear speed and gap (it is not calibrated on its own), and
 # 1664 discs in 24 mm, the largest layer of the size study (19.3 degrees, 1.5 below the dissertation's 416 discs).
 DEFAULT_FRICTION = 0.25
-DEFAULT_D50_MM = 0.375  # the box and gap below are for this D50; a test of another sand scales them with its D50
 DEFAULT_INERTIAL_NUMBER = 2e-3
 DEFAULT_GRAINS = 1600
 DEFAULT_BOX_MM = 4.0 * (1600 / 800) ** (1.0 / 3)

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 
 from ..errors import InputError
-from .gradation import Gradation
+from .gradation import DEFAULT_CU, DEFAULT_D50_MM, Gradation
 
 CONTACT_MODELS = ("hertz", "hooke/stiffness")
 # "stress": the servo holds sigma on the current shear-plane area W (L - d); "force": it holds the vertical force
@@ -158,7 +158,7 @@ class ShearSettings:
     grains: int = _setting(800, kind=int, low=1, high=1_000_000, option="--grains", help="grains per test")
     seed: int = _setting(1, kind=int, low=0, option="--seed",
                          help="user seed; LIGGGHTS' seeds derive from it")
-    gradation: Gradation = field(default_factory=lambda: Gradation.from_d50_cu(0.375, 1.5))
+    gradation: Gradation = field(default_factory=lambda: Gradation.from_d50_cu(DEFAULT_D50_MM, DEFAULT_CU))
     box_length_mm: float = _setting(4.0, kind=float, unit="mm", low=1e-3, high=1e4, key="length_mm",
                                     help="box length, along the shear")
     box_width_mm: float = _setting(4.0, kind=float, unit="mm", low=1e-3, high=1e4, key="width_mm",
