@@ -93,8 +93,9 @@ def test_one_gap_for_every_material_of_a_campaign():
 def test_a_gap_wider_than_the_smallest_subsphere_is_refused():
     daytona, _ = load_shape("daytona-beach-3d-1")
     settings = ShearSettings(grains=200, box_length_mm=2.8, box_width_mm=2.8, gap_mm=0.2)
-    with pytest.raises(InputError, match="gap_mm 0.2 mm is wider than the smallest sub-sphere"):
+    with pytest.raises(InputError, match="gap_mm 0.2 mm is wider than the smallest sub-sphere") as refused:
         make_input_set(settings, daytona)
+    assert "--gap-mm" in str(refused.value) and "[box] gap_mm" in str(refused.value)
     narrow = make_input_set(replace(settings, gap_mm=0.02), daytona)
     assert narrow.parameters["settings"]["gap_mm"] == 0.02
 

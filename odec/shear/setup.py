@@ -747,7 +747,9 @@ def box_gap_mm(settings, shape):
     narrowest = _narrowest_subsphere_mm(settings, shape)
     if settings.gap_mm > narrowest:
         raise InputError(f"gap_mm {settings.gap_mm:g} mm is wider than the smallest sub-sphere of {shape.name!r} "
-                         f"({narrowest:.4g} mm across): grains could slip between the box halves")
+                         f"({narrowest:.4g} mm across): grains could slip between the box halves; give a gap of "
+                         f"at most {narrowest:.4g} mm (odec shear --gap-mm, a campaign's [box] gap_mm), or a clump "
+                         f"whose smallest sub-sphere is larger")
     return float(settings.gap_mm)
 
 
