@@ -266,3 +266,25 @@ def test_the_default_protocol_is_the_calibrated_one_sized_in_grains():
     # the command-line default is the protocol's, and odec demo keeps its own small sample
     demo = cli._settings(cli.build_parser().parse_args(["demo"]))
     assert (demo.grains, demo.box_length_mm) == (cli.DEMO_GRAINS, cli.DEMO_BOX_MM)
+
+
+def test_a_campaign_takes_a_library_samples_own_gradation_when_asked():
+    def daytona(**tables):
+        data = {"campaign": {"name": "p"}, "material": [{"name": "daytona", "sample": "Daytona Beach"}],
+                "grid": {"normal_stress_kpa": [100], "dimensions": [3], "assemblies": 1}, **tables}
+        return campaign_from_dict(data, REPO / "workflows" / "p.toml")
+
+    plain = plan_campaign(daytona())[0]
+    assert plain.settings.gradation.d50_mm == pytest.approx(0.375, rel=0.02)
+    assert '[gradation] sample = "Daytona Beach" gives it' in plain.note
+    own = plan_campaign(daytona(gradation={"sample": "Daytona Beach", "classes": 3}))[0]
+    gradation = own.settings.gradation
+    assert gradation == Gradation.from_d50_cu(0.13, 1.875, classes=3)  # table 3.1's D50 and Cu
+    assert "uses Daytona Beach's own gradation" in own.note
+    # the default protocol sizes its box for that D50: the same box in grains
+    assert own.settings.box_length_mm / plain.settings.box_length_mm == pytest.approx(0.13 / 0.375, rel=0.02)
+    assert own.settings.grains == plain.settings.grains
+    with pytest.raises(InputError, match=r"\[gradation\]\.sample: sample takes .* do not give d50_mm"):
+        daytona(gradation={"sample": "Daytona Beach", "d50_mm": 0.2})
+    with pytest.raises(InputError, match=r"\[gradation\]\.sample: no sample 'Atlantis'"):
+        daytona(gradation={"sample": "Atlantis"})

@@ -134,7 +134,10 @@ def _shapes(campaign, material, dimension, seeds, gradation, library):
             out[seed] = (assembly.shape, None, assembly.note)
         grading = campaign.gradation
         nominal = ((grading["d50_mm"], grading["cu"]) if "d50_mm" in grading else (gradation.d50_mm, gradation.cu))
-        statement = gradation_statement(library().sample(material.sample), *nominal)
+        row = library().sample(material.sample)
+        statement = gradation_statement(row, *nominal)
+        if statement.startswith("the test does not use"):
+            statement += f' ([gradation] sample = "{row["name"]}" gives it)'
         return {seed: (shape, text, f"{note}; {statement}") for seed, (shape, text, note) in out.items()}
     spec = material.clump_2d if dimension == 2 else material.clump_3d
     shape, text = load_shape(spec, dimension=dimension)

@@ -10,7 +10,8 @@ settings, validated on load. Every error names the file, the key path and what i
     [box]        3D box: grains, length_mm, width_mm, shear_mm, gap_mm (one gap for every material; default: the
                  narrowest of the materials' default gaps)
     [box_2d]     quasi-2D box: grains, length_mm, shear_mm, gap_mm (default: the protocol's, else [box]'s)
-    [gradation]  d50_mm and cu (and classes), or sizes_mm and fractions
+    [gradation]  d50_mm and cu (and classes), or sizes_mm and fractions, or sample (a library sample whose
+                 recorded D50 and Cu every material then takes; with classes); default D50 0.375 mm, Cu 1.5
     [contact]    friction, preparation_friction, wall_friction, density, youngs_modulus_pa, poisson_ratio,
                  restitution, model, stiffness_n_per_m, wall_stiffness_n_per_m, platen_stiffness_n_per_m,
                  stiffness_per_layer_width
@@ -321,6 +322,22 @@ def gradation_from_table(table):
     return Gradation.from_d50_cu(table["d50_mm"], table["cu"], classes=table["classes"])
 
 
+def _recorded_gradation(reader, name, library_path):
+    """The recorded (D50 mm, Cu) of library sample ``name``, for ``[gradation] sample``; fails naming the key when
+    the library has no such sample or it records no gradation."""
+    from ..library.store import open_library
+
+    try:
+        check_sample_name(name)
+        with open_library(library_path, write=False) as library:
+            row = library.sample(name)
+    except InputError as error:
+        reader.fail(str(error), "sample")
+    if row["d50_mm"] is None or row["cu"] is None:
+        reader.fail(f"library sample {row['name']!r} has no recorded D50 and Cu; give d50_mm and cu", "sample")
+    return float(row["d50_mm"]), float(row["cu"])
+
+
 def load_campaign(path, *, output=None):
     r"""Read and validate the campaign file at ``path``.
 
@@ -437,17 +454,34 @@ def campaign_from_dict(data, source, *, output=None, text=""):
         if not set(m.dimensions()) & set(dims):
             top.fail(f"material {m.name!r} runs in {list(m.dimensions())}D only, the grid asks for {list(dims)}D")
 
+    e = _Reader(source, "execution", data.get("execution", {}))
+    e.allow(("executor", "workers", "timeout_s", "library", "slurm"))
+    executor = e.get("executor", str, "local", choices=EXECUTORS)
+    workers = e.get("workers", int, 0, low=0, high=4096)
+    timeout = e.get("timeout_s", float, None, low=1.0)
+    library = e.get("library", str)
+
     g = _Reader(source, "gradation", data.get("gradation", {}))
-    g.allow(("d50_mm", "cu", "classes", "sizes_mm", "fractions"))
+    g.allow(("d50_mm", "cu", "classes", "sizes_mm", "fractions", "sample"))
+    own = g.get("sample", str)
+    if own is not None:
+        given = [k for k in ("d50_mm", "cu", "sizes_mm", "fractions") if k in data.get("gradation", {})]
+        if given:
+            g.fail(f"sample takes the library sample's own D50 and Cu; do not give {', '.join(given)} with it",
+                   "sample")
+        own_d50, own_cu = _recorded_gradation(g, own, library and str(source.parent / library))
     sizes, fractions = g.numbers("sizes_mm"), g.numbers("fractions")
     if (sizes is None) != (fractions is None) or (sizes is not None and len(sizes) != len(fractions)):
         g.fail("sizes_mm and fractions go together, one fraction per size")
     if sizes is not None and any(k in data.get("gradation", {}) for k in ("d50_mm", "cu", "classes")):
         g.fail("give d50_mm/cu/classes or sizes_mm/fractions, not both")
     gradation = ({"sizes_mm": sizes, "fractions": fractions} if sizes is not None else
-                 {"d50_mm": g.get("d50_mm", float, DEFAULT_D50_MM, low=1e-4, high=100.0),
-                  "cu": g.get("cu", float, DEFAULT_CU, low=1.0, high=100.0), "classes": g.get("classes", int, 5, low=1,
-                                                                                        high=50)})
+                 {"d50_mm": own_d50 if own is not None else g.get("d50_mm", float, DEFAULT_D50_MM, low=1e-4,
+                                                                  high=100.0),
+                  "cu": own_cu if own is not None else g.get("cu", float, DEFAULT_CU, low=1.0, high=100.0),
+                  "classes": g.get("classes", int, 5, low=1, high=50)})
+    if own is not None:
+        gradation["sample"] = own
     # a protocol whose box and gap scale with the grains' D50 sizes them for this campaign's gradation
     try:
         d50 = gradation_from_table(gradation).d50_mm
@@ -465,12 +499,6 @@ def campaign_from_dict(data, source, *, output=None, text=""):
     contact = _settings_table(source, "contact", data)
     numerics = _settings_table(source, "numerics", data)
     loading = _settings_table(source, "loading", data)
-    e = _Reader(source, "execution", data.get("execution", {}))
-    e.allow(("executor", "workers", "timeout_s", "library", "slurm"))
-    executor = e.get("executor", str, "local", choices=EXECUTORS)
-    workers = e.get("workers", int, 0, low=0, high=4096)
-    timeout = e.get("timeout_s", float, None, low=1.0)
-    library = e.get("library", str)
     s = _Reader(source, "execution.slurm", data.get("execution", {}).get("slurm", {}))
     s.allow(("partition", "time_min", "mem_gb", "cpus_per_task"))
     slurm = {"partition": s.get("partition", str), "time_min": s.get("time_min", int, 60, low=1, high=60 * 24 * 30),
