@@ -51,14 +51,19 @@ def campaign_table(paths, heading, value_of):
             "| --- | --- | --- | --- | --- | --- | --- | --- |", *[line for _, line in sorted(out)]]
 
 
-def main():
+def page_text():
+    """The page with its tables rewritten from the committed reports."""
     laboratory = next(row[3] for row in TABLE_7_3 if row[0] == "Rounded particles")
     friction = campaign_table(sorted(WORKFLOWS.glob("*.toml")), "grain friction", lambda s: s.friction)
     friction += ["", f"Laboratory, rounded particles (dissertation table 7.3): {laboratory} degrees."]
     speed = campaign_table([CALIBRATED, *sorted((WORKFLOWS / "speed").glob("*.toml"))], "inertial number",
                            lambda s: s.inertial_number)
     text = replace_marked(PAGE, PAGE.read_text(), "calibration", friction)
-    PAGE.write_text(replace_marked(PAGE, text, "speed", speed))
+    return replace_marked(PAGE, text, "speed", speed)
+
+
+def main():
+    PAGE.write_text(page_text())
     print(f"wrote the tables of {PAGE}")
 
 

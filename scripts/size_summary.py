@@ -63,11 +63,16 @@ def size_table(name, workflow):
     return lines
 
 
-def main():
+def page_text():
+    """The page with its tables rewritten from the committed reports."""
     text = PAGE.read_text()
     for name, workflow in STUDIES.items():
         text = replace_marked(PAGE, text, name, size_table(name, workflow))
-    PAGE.write_text(text)
+    return text
+
+
+def main():
+    PAGE.write_text(page_text())
     print(f"wrote the tables of {PAGE}")
 
 

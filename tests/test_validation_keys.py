@@ -42,3 +42,14 @@ def test_a_committed_table_is_planned_by_its_workflow_key_for_key(workflow):
     planned = {run.key: run.label for run in plan_campaign(campaign)}
     missing = [f"{label} ({key})" for key, label in zip(table["key"], table["label"]) if planned.get(key) != label]
     assert not missing, f"{workflow}: committed runs no longer planned: {missing}"
+
+
+@pytest.mark.parametrize("script", ["size_summary", "calibration_summary", "sensitivity_summary"])
+def test_the_validation_pages_print_what_their_committed_tables_hold(script, monkeypatch):
+    """Each summary page's tables are what its script makes of the committed reports: no number typed by hand."""
+    import importlib
+
+    monkeypatch.syspath_prepend(str(REPO / "scripts"))
+    module = importlib.import_module(script)
+    assert module.page_text() == module.PAGE.read_text(), (
+        f"{module.PAGE.relative_to(REPO)} is not what scripts/{script}.py makes of the committed reports; run it")
