@@ -245,6 +245,8 @@ def _print_series(name, series):
     table = series.table.drop(columns=["run_dir", "rejected_because"])
     if table["void_ratio_target"].isna().all():  # no target void ratio: nothing to show in its columns
         table = table.drop(columns=["void_ratio_target", "void_ratio_reached"])
+    if "void_ratio_generated" in table and table["void_ratio_generated"].isna().all():  # likewise, no growth
+        table = table.drop(columns=["void_ratio_generated"])
     print(table.round(3).to_string(index=False))
     good = [t for t in series.tests if t.accepted]
     bound = not all(t.summary.peak_reached for t in good)

@@ -135,6 +135,8 @@ def angle_table(campaign, states):
                                              if accepted else math.nan),
             "void_ratio_target": next((t.void_ratio_target for tests in every.values() for t in tests
                                        if t.void_ratio_target is not None), math.nan),
+            "void_ratio_generated": next((t.void_ratio_generated for tests in every.values() for t in tests
+                                          if t.void_ratio_generated is not None), math.nan),
             "assemblies": len(envelopes),
             "phi_peak_mean_deg": peak[0], "phi_peak_sd_deg": peak[1], "phi_peak_ci95_deg": peak[2],
             "phi_residual_mean_deg": residual[0], "phi_residual_sd_deg": residual[1],
@@ -335,7 +337,9 @@ def write_report(campaign, states):
                                          else f"no ({r['peaks_not_reached']} still rising)"),
                 _angle(r, "phi_residual"), _fmt(r["phi_peak_pooled_deg"]),
                 _fmt(r["r2_peak_pooled"], 3), _fmt(r["void_ratio_consolidated_mean"], 3)
-                + (f" (target {r['void_ratio_target']:g})" if math.isfinite(r["void_ratio_target"]) else ""),
+                + (f" (target {r['void_ratio_target']:g})" if math.isfinite(r["void_ratio_target"]) else "")
+                + (f" (grown at {r['void_ratio_generated']:.3g})" if math.isfinite(r["void_ratio_generated"])
+                   else ""),
                 f"{_fmt(r['dz_min_mean_mm'] * 1e3, 0)} / {_fmt(r['dz_final_mean_mm'] * 1e3, 0)}",
                 _fmt(r["dilation_angle_mean_deg"]), r["per_assembly_phi_peak_deg"],
                 f"{_fmt(r['width_per_largest_grain'])} / {_fmt(r['height_per_largest_grain'])}"

@@ -34,7 +34,7 @@ from ..shear.gradation import DEFAULT_CU, DEFAULT_D50_MM, Gradation
 from ..shear.settings import SETTINGS, settings_in_table
 from ..validation import no_control_characters
 from ..shear.protocols import PROTOCOLS, get_protocol
-from ..library.store import check_sample_name
+from ..library.store import check_sample_name, open_library
 from ..clumps.builtin import BUILTIN_CLUMPS
 
 EXECUTORS = ("local", "slurm")
@@ -325,8 +325,6 @@ def gradation_from_table(table):
 def _recorded_gradation(reader, name, library_path):
     """The recorded (D50 mm, Cu) of library sample ``name``, for ``[gradation] sample``; fails naming the key when
     the library has no such sample or it records no gradation."""
-    from ..library.store import open_library
-
     try:
         check_sample_name(name)
         with open_library(library_path, write=False) as library:

@@ -7,6 +7,8 @@ The scripts in ``liggghts_templates/`` print, besides LIGGGHTS' own output:
 - ``ODEC_CONSOLIDATED stage=preparation|test steady=0|1 ...``: a consolidation ended, steadily or not;
 - ``ODEC_DENSITY mu=.. e=.. target=.. steady=..``: a step of the preparation to a target void ratio (the friction
   it consolidated at and the void ratio it reached), and ``ODEC_DENSIFIED`` when that preparation ended;
+- ``ODEC_GROWN e=.. target=.. zlid=.. flid=.. scale=..``: the generation by growth ended (the void ratio under the
+  lid with the grains at their final size, the lid's height and force, the growth factor reached);
 - ``ODEC_SHEAR_STOPPED early=0|1 travelled=..``: a shear that stops after its peak ended, early or at its full
   displacement;
 - ``ODEC_RUN_COMPLETE inserted=.. atoms=.. lost=.. ...``: the sentinel, the script's last line.
@@ -26,6 +28,7 @@ CONSOLIDATING = re.compile(r"^ODEC_CONSOLIDATING ferr=(\S+) force_tol=(\S+) ke_r
 CONSOLIDATED = re.compile(r"^ODEC_CONSOLIDATED (.*)$")
 DENSITY = re.compile(r"^ODEC_DENSI(?:TY|FIED) (.*)$")
 SHEAR_STOPPED = re.compile(r"^ODEC_SHEAR_STOPPED (.*)$")
+GROWN = re.compile(r"^ODEC_GROWN (.*)$")
 INSERTED = re.compile(r"inserted (\d+) particle templates")
 FIELD = re.compile(r"(\w+)=(\S+)")
 
@@ -57,7 +60,8 @@ class ScreenRecord:
     ``errors``: LIGGGHTS' ``ERROR`` lines; ``stages``: (name, fields) of each ``ODEC_STAGE``; ``consolidations``:
     the fields of each ``ODEC_CONSOLIDATED``; ``inserted``: the counts of each insertion; ``sentinel``: the
     sentinel's fields, or None when it was never printed; ``densification``: the fields of each ``ODEC_DENSITY``
-    and ``ODEC_DENSIFIED`` line, in order; ``shear_stop``: the fields of ``ODEC_SHEAR_STOPPED``, or None.
+    and ``ODEC_DENSIFIED`` line, in order; ``shear_stop``: the fields of ``ODEC_SHEAR_STOPPED``, or None;
+    ``grown``: the fields of ``ODEC_GROWN``, or None.
     """
 
     errors: tuple = ()
@@ -68,6 +72,7 @@ class ScreenRecord:
     extra: dict = field(default_factory=dict)
     densification: tuple = ()
     shear_stop: dict | None = None
+    grown: dict | None = None
 
     @property
     def complete(self):
@@ -104,6 +109,7 @@ def parse_screen(text):
     ('ERROR: Lost atoms: original 800 current 799',)
     """
     errors, stages, consolidations, inserted, sentinel, densification, shear_stop = [], [], [], [], None, [], None
+    grown = None
     for line in text.splitlines():
         if line.lstrip().startswith("ERROR"):
             errors.append(line.strip())
@@ -127,8 +133,12 @@ def parse_screen(text):
         if match:
             shear_stop = fields_of(match.group(1))
             continue
+        match = GROWN.match(line)
+        if match:
+            grown = fields_of(match.group(1))
+            continue
         match = INSERTED.search(line)
         if match:
             inserted.append(int(match.group(1)))
     return ScreenRecord(tuple(errors), tuple(stages), tuple(consolidations), tuple(inserted), sentinel,
-                        densification=tuple(densification), shear_stop=shear_stop)
+                        densification=tuple(densification), shear_stop=shear_stop, grown=grown)

@@ -225,6 +225,12 @@ class ShearSettings:
         derived="the void ratio the preparation friction gives",
         help="void ratio to prepare the sample to (within 0.02; quasi-2D: of areas), by lowering the grains' "
              "friction from preparation_friction in steps, each followed by a consolidation")
+    generation_void_ratio: float | None = _setting(
+        None, kind=float, above=0.0, high=5.0, optional=True, option="--generation-void-ratio", table="loading",
+        derived="none: the grains settle under gravity",
+        help="generate the sample at this void ratio (quasi-2D: of areas) by growing the grains in place, at "
+             "preparation_friction, in the box closed at the height that gives it (PFC's radius expansion, as the "
+             "dissertation generated its samples); spheres and discs only")
     stop_after_peak: bool = _setting(
         False, kind=bool, option="--stop-after-peak", table="loading",
         help="end the shear once the peak has passed: when the shear stress (mean over 1/40 of the path) has not "
@@ -247,6 +253,9 @@ class ShearSettings:
                              f"preparation_friction ({self.preparation_friction:g}), which must not exceed the "
                              f"test's friction ({self.friction:g}): a sample packed at a higher friction than "
                              f"it is sheared at collapses when the test's friction is set")
+        if self.target_void_ratio is not None and self.generation_void_ratio is not None:
+            raise InputError("give target_void_ratio (densify a settled sample) or generation_void_ratio (grow the "
+                             "grains in place at that void ratio), not both")
         self._check_sample_fits_box()
 
     def _check_sample_fits_box(self):
@@ -302,6 +311,8 @@ class ShearSettings:
             del data["target_void_ratio"]
         if not data["stop_after_peak"]:
             del data["stop_after_peak"]
+        if data["generation_void_ratio"] is None:
+            del data["generation_void_ratio"]
         return data
 
 

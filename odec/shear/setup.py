@@ -68,6 +68,15 @@ STOP_MIN_FRACTION = 0.1
 # validation keeps its inputs: every committed run whose interval was 0.195 of a chunk or more (up to 2.5
 # chunks; 306 runs) consolidated steadily.
 CRITERION_MIN_CHUNK_FRACTION = 0.19
+# Generation by growth in place (grow.in, when generation_void_ratio): the grains are inserted at this fraction of
+# their size (3D: a solid fraction of about 0.24 at e = 0.45; quasi-2D: 0.3 of the area at e = 0.3, as the settled
+# insertion), below GROWTH_FILL of the lid's expected height, then grow linearly in diameter in GROWTH_CHUNKS runs
+# (a radius grows by at most 1/80 of its size per run, well inside the neighbour skin) of as many steps in all as
+# the settling would take, fix adapt acting every GROWTH_EVERY steps, and rest a quarter of that under the lid.
+GROWTH_START_SCALE = {3: 0.7, 2: 0.6}
+GROWTH_FILL = 0.9
+GROWTH_CHUNKS = 40
+GROWTH_EVERY = 10
 
 
 def rayleigh_time(radius_m, density, youngs_modulus_pa, poisson_ratio):
@@ -558,6 +567,8 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         params.update(_density_variables(settings, shape, d, L, W))
     if settings.stop_after_peak:  # likewise
         params.update(_stop_variables(settings, d, L))
+    if settings.generation_void_ratio is not None:  # likewise
+        params.update(_growth_variables(settings, shape, d, L, W, params))
     files = {
         "in.shear": _script(settings, own_criterion_window=criterion_window > 1),
         "params.in": "# odec: parameters of this run (SI units). Generated; edit in.shear's logic, not these.\n"
@@ -567,7 +578,8 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "consolidate.in": template_text("consolidate.in"),
         **({"density.in": template_text("density.in")} if settings.target_void_ratio is not None else {}),
         **({"shear_stop.in": template_text("shear_stop.in")} if settings.stop_after_peak else {}),
-        "particles.in": _particles_text(settings, shape, seeds),
+        **({"grow.in": template_text("grow.in")} if settings.generation_void_ratio is not None else {}),
+        "particles.in": _particles_text(settings, shape, seeds, scale=params.get("grow_scale", 1.0)),
         "platen.stl": stl.format_ascii_stl(stl.plate(-L / 2, L / 2, -W / 2, W / 2, 0.0), "platen"),
         "walls.in": _walls_text(two_d),
     }
@@ -634,6 +646,15 @@ def _script(settings, *, own_criterion_window=False):
         script = script.replace(line, line + "include         density.in\n")
     if settings.stop_after_peak:
         script = script.replace(_one_line(script, "run             ${nshear}"), "include         shear_stop.in\n")
+    if settings.generation_void_ratio is not None:
+        first = _one_line(script, "# ---- settle: grains fall")
+        start = script.index(first)
+        end = script.index(_one_line(script, "run             ${settle_steps}"), start)
+        settle = script[start:end] + _one_line(script, "run             ${settle_steps}")
+        if settle.count("\n") != 5:
+            raise RuntimeError("shear3d.in: the settle stage is not the five lines grow.in replaces")
+        script = script.replace(settle, "# ---- generation: grains grow in place under a lid (grow.in) ----\n"
+                                        "include         grow.in\n")
     return script
 
 
@@ -662,6 +683,46 @@ def _stop_variables(settings, derived, length_m):
             "stop_min_disp": STOP_MIN_FRACTION * length_m, "stop_rise": STOP_RISE, "stop_quarter": STOP_QUARTER}
 
 
+def _expected_solid(settings, shape, derived, length_m, width_m):
+    """The grains' expected solid volume (3D, m3) or area in the plane (quasi-2D, m2), and the span it is spread
+    over (m2 or m): the count times the mean by number (within 1 % of the inserted grains', see
+    `_density_variables`)."""
+    if settings.dimension == 2:
+        sizes = np.asarray(settings.gradation.sizes_mm) * 1e-3
+        fractions = settings.gradation.number_fractions(shape.volume)
+        return settings.grains * float(np.sum(fractions * shape.area_unit * sizes ** 2)), length_m
+    return derived.solid_volume_m3, length_m * width_m
+
+
+def _growth_variables(settings, shape, derived, length_m, width_m, params):
+    """The LIGGGHTS variables of the generation by growth (grow.in), and the insertion region below the lid's
+    expected height; refuses clumps and void ratios the box cannot hold."""
+    if not shape.is_sphere:
+        raise InputError(f"generation_void_ratio grows the grains in place, which LIGGGHTS can do for spheres and "
+                         f"discs only, not for the clumps of {shape.name!r}; use target_void_ratio (densifies a "
+                         f"settled sample) or leave both out")
+    two_d = settings.dimension == 2
+    e = float(settings.generation_void_ratio)
+    solid, span = _expected_solid(settings, shape, derived, length_m, width_m)
+    height = solid * (1.0 + e) / span
+    zbot = params["zbot"]
+    if zbot + height > params["zplaten0"]:
+        raise InputError(f"generation_void_ratio {e:g} needs the {settings.grains} grains {height * 1e3:.3g} mm high, "
+                         f"more than the box holds ({(params['zplaten0'] - zbot) * 1e3:.3g} mm): give a lower void "
+                         f"ratio")
+    fill_top = zbot + GROWTH_FILL * height
+    if fill_top <= params["fill_zlo"]:
+        raise InputError(f"generation_void_ratio {e:g}: the sample would be {height * 1e3:.3g} mm high, too low to "
+                         f"insert its grains")
+    scale = GROWTH_START_SCALE[settings.dimension]
+    power = 2 if two_d else 3
+    chunk_steps = max(50, int(math.ceil(params["settle_steps"] / GROWTH_CHUNKS)))
+    return {"fill_zhi": fill_top, "e_gen": e, "gen_power": power,
+            "gen_solid_factor": (math.pi if two_d else 4.0 * math.pi / 3.0) / scale ** power, "gen_span": span,
+            "grow_scale": scale, "grow_end": 1.0 / scale, "grow_every": GROWTH_EVERY, "grow_chunks": GROWTH_CHUNKS,
+            "grow_chunk_steps": chunk_steps, "grow_relax_steps": max(200, GROWTH_CHUNKS * chunk_steps // 4)}
+
+
 def _density_variables(settings, shape, derived, length_m, width_m):
     """The LIGGGHTS variables of the densification stage: the target, where to stop, the friction steps and the
     grains' expected solid volume (3D, m3) or area (quasi-2D, m2) with the span it is spread over (m2 or m).
@@ -670,12 +731,7 @@ def _density_variables(settings, shape, derived, length_m, width_m):
     share within a grain or two, so it is within 1 % of the inserted grains' (measured on 75 3D tests of 200 to
     6400 grains: 0.993 to 1.002). The test's void ratio is then measured exactly from its dump and checked against
     the target."""
-    sizes = np.asarray(settings.gradation.sizes_mm) * 1e-3
-    fractions = settings.gradation.number_fractions(shape.volume)
-    if settings.dimension == 2:
-        solid, span = settings.grains * float(np.sum(fractions * shape.area_unit * sizes ** 2)), length_m
-    else:
-        solid, span = derived.solid_volume_m3, length_m * width_m
+    solid, span = _expected_solid(settings, shape, derived, length_m, width_m)
     return {"e_target": float(settings.target_void_ratio),
             "e_stop": float(settings.target_void_ratio) + DENSITY_STOP_MARGIN,
             "solid_estimate": float(solid), "solid_span": float(span), "mu_start": float(settings.preparation_friction),
@@ -834,7 +890,9 @@ def _templates(settings, shape):
     return out
 
 
-def _particles_text(s, shape, seeds):
+def _particles_text(s, shape, seeds, *, scale=1.0):
+    """particles.in: the grain templates (spheres inserted at ``scale`` of their size when they grow in place), their
+    distribution and the integrator."""
     templates = _templates(s, shape)
     files = _clump_files(shape)
     lines = ["# odec: grain templates (one per size class and shape), their mass-fraction distribution, the "
@@ -847,7 +905,7 @@ def _particles_text(s, shape, seeds):
         names.append(name)
         if member.is_sphere:
             lines.append(f"fix             {name} all particletemplate/sphere {seeds[k]} atom_type 1 "
-                         f"density constant {rho} radius constant {_liggghts_number(float(0.5 * size))}")
+                         f"density constant {rho} radius constant {_liggghts_number(float(0.5 * size * scale))}")
         else:
             mass = s.density * member.volume * size ** 3
             inertia = s.density * member.inertia * size ** 5
