@@ -59,3 +59,6 @@ nav:
       - Table 7.1 (2D): validation/table7_1/README.md
       - Sample size: validation/rev/README.md
       - Sensitivity: validation/sensitivity/README.md
+      - Calibration: validation/calibration/README.md
+      - Generation by growth: validation/generation/README.md
+      - Blind prediction: validation/prediction/README.md
