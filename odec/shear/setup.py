@@ -69,10 +69,13 @@ STOP_MIN_FRACTION = 0.1
 # chunks; 306 runs) consolidated steadily.
 CRITERION_MIN_CHUNK_FRACTION = 0.19
 # Generation by growth in place (grow.in, when generation_void_ratio): the grains are inserted at this fraction of
-# their size (3D: a solid fraction of about 0.24 at e = 0.45; quasi-2D: 0.3 of the area at e = 0.3, as the settled
+# their size (3D: a solid fraction of about 0.26 at e = 0.45; quasi-2D: 0.3 of the area at e = 0.3, as the settled
 # insertion), below GROWTH_FILL of the lid's expected height, then grow linearly in diameter in GROWTH_CHUNKS runs
-# (a radius grows by at most 1/80 of its size per run, well inside the neighbour skin) of as many steps in all as
-# the settling would take, fix adapt acting every GROWTH_EVERY steps, and rest a quarter of that under the lid.
+# (a diameter grows by at most 1/100 of its final size per run, well inside the neighbour skin of 0.1 D50) of as
+# many steps in all as the settling would take, fix adapt acting every GROWTH_EVERY steps, and rest a quarter of
+# that under the lid. The time step is the full-size grains'; the small grains of the start, for which it is a
+# larger fraction of their Rayleigh time, barely touch (measured: 800 spheres at e = 0.45 and 416 discs at 0.30
+# grew without a lost grain, docs/validation/generation/).
 GROWTH_START_SCALE = {3: 0.7, 2: 0.6}
 GROWTH_FILL = 0.9
 GROWTH_CHUNKS = 40
