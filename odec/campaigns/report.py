@@ -76,6 +76,12 @@ def _envelope(tests):
                                       [t.summary.dilation_angle_deg for t in tests])
 
 
+def _first_given(tests_by_assembly, attribute):
+    """The first test's ``attribute`` that is not None (a setting all the group's tests share), else NaN."""
+    return next((getattr(t, attribute) for tests in tests_by_assembly.values() for t in tests
+                 if getattr(t, attribute) is not None), math.nan)
+
+
 def angle_table(campaign, states):
     """One row per material, dimension and sample size: angles over the assemblies and the envelope of all tests pooled.
 
@@ -133,10 +139,8 @@ def angle_table(campaign, states):
                                else math.nan),
             "void_ratio_consolidated_mean": (float(np.mean([t.consolidated.void_ratio for t in accepted]))
                                              if accepted else math.nan),
-            "void_ratio_target": next((t.void_ratio_target for tests in every.values() for t in tests
-                                       if t.void_ratio_target is not None), math.nan),
-            "void_ratio_generated": next((t.void_ratio_generated for tests in every.values() for t in tests
-                                          if t.void_ratio_generated is not None), math.nan),
+            "void_ratio_target": _first_given(every, "void_ratio_target"),
+            "void_ratio_generated": _first_given(every, "void_ratio_generated"),
             "assemblies": len(envelopes),
             "phi_peak_mean_deg": peak[0], "phi_peak_sd_deg": peak[1], "phi_peak_ci95_deg": peak[2],
             "phi_residual_mean_deg": residual[0], "phi_residual_sd_deg": residual[1],

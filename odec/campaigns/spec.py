@@ -468,19 +468,17 @@ def campaign_from_dict(data, source, *, output=None, text=""):
         if given:
             g.fail(f"sample takes the library sample's own D50 and Cu; do not give {', '.join(given)} with it",
                    "sample")
-        own_d50, own_cu = _recorded_gradation(g, own, library and str(source.parent / library))
+        d50_mm, cu = _recorded_gradation(g, own, library and str(source.parent / library))
+    else:
+        d50_mm = g.get("d50_mm", float, DEFAULT_D50_MM, low=1e-4, high=100.0)
+        cu = g.get("cu", float, DEFAULT_CU, low=1.0, high=100.0)
     sizes, fractions = g.numbers("sizes_mm"), g.numbers("fractions")
     if (sizes is None) != (fractions is None) or (sizes is not None and len(sizes) != len(fractions)):
         g.fail("sizes_mm and fractions go together, one fraction per size")
     if sizes is not None and any(k in data.get("gradation", {}) for k in ("d50_mm", "cu", "classes")):
         g.fail("give d50_mm/cu/classes or sizes_mm/fractions, not both")
     gradation = ({"sizes_mm": sizes, "fractions": fractions} if sizes is not None else
-                 {"d50_mm": own_d50 if own is not None else g.get("d50_mm", float, DEFAULT_D50_MM, low=1e-4,
-                                                                  high=100.0),
-                  "cu": own_cu if own is not None else g.get("cu", float, DEFAULT_CU, low=1.0, high=100.0),
-                  "classes": g.get("classes", int, 5, low=1, high=50)})
-    if own is not None:
-        gradation["sample"] = own
+                 {"d50_mm": d50_mm, "cu": cu, "classes": g.get("classes", int, 5, low=1, high=50)})
     # a protocol whose box and gap scale with the grains' D50 sizes them for this campaign's gradation
     try:
         d50 = gradation_from_table(gradation).d50_mm

@@ -650,10 +650,9 @@ def _script(settings, *, own_criterion_window=False):
     if settings.stop_after_peak:
         script = script.replace(_one_line(script, "run             ${nshear}"), "include         shear_stop.in\n")
     if settings.generation_void_ratio is not None:
-        first = _one_line(script, "# ---- settle: grains fall")
-        start = script.index(first)
-        end = script.index(_one_line(script, "run             ${settle_steps}"), start)
-        settle = script[start:end] + _one_line(script, "run             ${settle_steps}")
+        last = _one_line(script, "run             ${settle_steps}")
+        start = script.index(_one_line(script, "# ---- settle: grains fall"))
+        settle = script[start:script.index(last, start) + len(last)]
         if settle.count("\n") != 5:
             raise RuntimeError("shear3d.in: the settle stage is not the five lines grow.in replaces")
         script = script.replace(settle, "# ---- generation: grains grow in place under a lid (grow.in) ----\n"
