@@ -25,6 +25,19 @@ def _setting_help(setting, default):
     return text.replace("%", "%%")  # argparse formats help strings with %
 
 
+def _void_ratio_or_settle(text):
+    """--generation-void-ratio's value: a void ratio, or "settle" (spheres and discs settle under gravity where the
+    protocol would grow them)."""
+    from .shear.protocols import SETTLE
+
+    if text == SETTLE:
+        return SETTLE
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a void ratio or {SETTLE!r}, got {text!r}") from None
+
+
 def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False):
     """The shear-test options. ``grains`` and ``box_mm`` are the sample when the protocol sets none, or always
     with ``own_sample`` (a command with a sample of its own, as the demo's)."""
@@ -69,6 +82,11 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False)
             continue
         default = grains if setting.name == "grains" else default_of(setting.name)
         default = setting.derived if default is None else f"{default:g}" if isinstance(default, float) else default
+        if setting.name == "generation_void_ratio":
+            grows = "; ".join(f"{name}: " + ", ".join(f"{fields['generation_void_ratio']:g} in {d}D"
+                                                      for d, fields in sorted(p.rounded_settings.items(), reverse=True))
+                              for name, p in sorted(PROTOCOLS.items()) if p.rounded_settings)
+            default = f"{default}; 'settle' lets spheres and discs settle where the protocol grows them ({grows})"
         said = (f"the protocol's, else {default}" if setting.name != "grains" else default if own_sample
                 else "the protocol's (" + "; ".join(f"{name}: {p.settings_for(3)['grains']}, "
                                                     f"2D {p.settings_for(2)['grains']}"
@@ -79,7 +97,7 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False)
             kwargs["action"] = argparse.BooleanOptionalAction
             del kwargs["metavar"]
         else:
-            kwargs["type"] = setting.kind
+            kwargs["type"] = _void_ratio_or_settle if setting.name == "generation_void_ratio" else setting.kind
             if setting.choices:
                 kwargs["choices"] = list(setting.choices)
         parser.add_argument(setting.option, **kwargs)
@@ -91,7 +109,7 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False)
 def _settings(args):
     """ShearSettings from the options: the protocol's values, overridden by every option given."""
     from .shear.gradation import Gradation
-    from .shear.protocols import get_protocol
+    from .shear.protocols import get_protocol, with_given
     from .shear.settings import SETTINGS, ShearSettings
 
     if args.sizes_mm or args.fractions:
@@ -108,9 +126,9 @@ def _settings(args):
     fields.setdefault("grains", args.default_grains)
     box = [fields.pop("box_length_mm", args.default_box_mm), fields.pop("box_width_mm", args.default_box_mm)]
     box = args.box_mm or box
-    for setting in SETTINGS.values():
-        if setting.option is not None and setting.name != "seed" and getattr(args, setting.name, None) is not None:
-            fields[setting.name] = getattr(args, setting.name)
+    fields = with_given(fields, {setting.name: getattr(args, setting.name) for setting in SETTINGS.values()
+                                 if setting.option is not None and setting.name != "seed"
+                                 and getattr(args, setting.name, None) is not None})
     if args.sigma_kpa is None:
         args.sigma_kpa = list(protocol.normal_stress_kpa[dimension])
     return ShearSettings(seed=args.seed, gradation=gradation, box_length_mm=box[0], box_width_mm=box[1],
@@ -145,16 +163,21 @@ def _sample_gradation(args):
     args.d50_mm, args.cu = row["d50_mm"], row["cu"]
 
 
-def _protocol_shear(args, settings, shape):
-    """The protocol's shear distance for this shape when --shear-mm was not given: its own box's distance, scaled
-    to this box's length as campaigns do (the same fraction of the length)."""
+def _protocol_for_shape(args, settings, shape):
+    """The protocol's settings that depend on the grains, as campaigns take them: for spheres and discs its
+    settings for rounded grains (the dissertation grows them in place) unless --generation-void-ratio or
+    --target-void-ratio was given; and, without --shear-mm, its shear distance for this shape (its own box's
+    distance, scaled to this box's length: the same fraction of the length)."""
     from dataclasses import replace
 
     from .shear.protocols import get_protocol
 
+    protocol = get_protocol(args.protocol)
+    if shape.is_sphere and args.generation_void_ratio is None and args.target_void_ratio is None:
+        settings = replace(settings, **protocol.rounded_settings.get(settings.dimension, {}))
     if args.shear_mm is not None:
         return settings
-    shear = get_protocol(args.protocol).shear_for_box(settings.dimension, shape.is_sphere, settings.box_length_mm)
+    shear = protocol.shear_for_box(settings.dimension, shape.is_sphere, settings.box_length_mm)
     return settings if shear is None else replace(settings, shear_displacement_mm=shear)
 
 
@@ -198,7 +221,7 @@ def cmd_shear(args):
         source = None
     else:
         shape, source = load_shape(args.particles, dimension=args.dimension)
-    settings = _protocol_shear(args, settings, shape)
+    settings = _protocol_for_shape(args, settings, shape)
     assemblies = args.assemblies or get_protocol(args.protocol).assemblies
     if assemblies < 1:
         raise OdecError(f"--assemblies must be at least 1, got {assemblies}")

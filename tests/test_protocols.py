@@ -67,6 +67,37 @@ def test_shipped_dissertation_workflows_use_the_protocol():
     shear = {(r.material, r.dimension): r.settings.shear_mm for r in t72 + t71}
     assert shear == {("daytona", 3): 2.1, ("spheres", 3): 1.6, ("daytona", 2): 3.0, ("discs", 2): 2.8}
     assert {r.settings.grains for r in t72} == {800} and {r.settings.grains for r in t71} == {416}
+    # generated as Das generated them: spheres and discs grown in place at his void ratios, clumps settled
+    grown = {(r.material, r.dimension): r.settings.generation_void_ratio for r in t72 + t71}
+    assert grown == {("daytona", 3): None, ("spheres", 3): 0.45, ("daytona", 2): None, ("discs", 2): 0.3}
+
+
+def test_the_dissertation_protocol_grows_rounded_grains_unless_told_otherwise():
+    das = {"name": "p", "protocol": "dissertation"}
+    clump = {"name": "clumps", "clump_3d": "daytona-beach-3d-1"}
+    runs = plan_campaign(_campaign(campaign=das, material=[{"name": "spheres", "particles": "spheres"}, clump]))
+    assert {(r.material, r.settings.generation_void_ratio) for r in runs} == {("spheres", 0.45), ("clumps", None)}
+    # "settle" keeps a settled sample, with the run key the protocol gave before it grew spheres
+    settled = plan_campaign(_campaign(campaign=das, loading={"generation_void_ratio": "settle"}))
+    assert {r.settings.generation_void_ratio for r in settled} == {None}
+    assert "generation_void_ratio" not in settled[0].settings.as_dict()
+    # a target void ratio is the other way of preparing a sample: it replaces the protocol's generation
+    dense = plan_campaign(_campaign(campaign=das, loading={"target_void_ratio": 0.6}))
+    assert {(r.settings.target_void_ratio, r.settings.generation_void_ratio) for r in dense} == {(0.6, None)}
+    assert plan_campaign(_campaign())[0].settings.generation_void_ratio is None  # the default protocol settles
+    with pytest.raises(InputError, match=r"generation_void_ratio: must be a void ratio or 'settle', got 'grow'"):
+        _campaign(campaign=das, loading={"generation_void_ratio": "grow"})
+    # odec shear takes the same settings from the protocol for the same grains
+    shape, _ = load_shape("sphere")
+    for extra, expected in (([], 0.45), (["--generation-void-ratio", "settle"], None),
+                            (["--generation-void-ratio", "0.5"], 0.5), (["--target-void-ratio", "0.6"], None)):
+        args = cli.build_parser().parse_args(["shear", "--particles", "sphere", "--protocol", "dissertation",
+                                              "-o", "unused", *extra])
+        assert cli._protocol_for_shape(args, cli._settings(args), shape).generation_void_ratio == expected, extra
+    clump, _ = load_shape("daytona-beach-3d-1")
+    args = cli.build_parser().parse_args(["shear", "--particles", "daytona-beach-3d-1", "--protocol",
+                                          "dissertation", "-o", "unused"])
+    assert cli._protocol_for_shape(args, cli._settings(args), clump).generation_void_ratio is None
 
 
 def test_campaign_keys_override_the_protocol():
@@ -238,7 +269,7 @@ def test_the_protocols_shear_distance_scales_with_the_box_in_the_cli_as_in_campa
     args = cli.build_parser().parse_args(["shear", "--particles", "daytona-beach-3d-1", "--protocol", "dissertation",
                                           "--box-mm", "2", "2", "--grains", "100", "-o", "unused"])
     shape, _ = load_shape("daytona-beach-3d-1")
-    settings = cli._protocol_shear(args, cli._settings(args), shape)
+    settings = cli._protocol_for_shape(args, cli._settings(args), shape)
     assert settings.shear_mm == 1.05  # half the dissertation's box, half its 2.1 mm
 
 

@@ -53,3 +53,13 @@ def test_the_validation_pages_print_what_their_committed_tables_hold(script, mon
     module = importlib.import_module(script)
     assert module.page_text() == module.PAGE.read_text(), (
         f"{module.PAGE.relative_to(REPO)} is not what scripts/{script}.py makes of the committed reports; run it")
+
+
+def test_the_dissertation_grid_pages_print_what_their_committed_tables_hold(monkeypatch):
+    import importlib
+
+    monkeypatch.syspath_prepend(str(REPO / "scripts"))
+    module = importlib.import_module("table_summary")
+    for page in module.PAGES:
+        assert module.page_text(page) == page.read_text(), (
+            f"{page.relative_to(REPO)} is not what scripts/table_summary.py makes of the committed tables; run it")

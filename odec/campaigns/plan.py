@@ -79,7 +79,7 @@ def _settings(campaign, dimension, sigma, seed, gradation, sample, *, rounded, g
             sigma_kpa=float(sigma), grains=grains, seed=int(seed), gradation=gradation,
             box_length_mm=float(length_mm), box_width_mm=float(width_mm),
             shear_displacement_mm=None if shear is None else float(shear), gap_mm=gap_mm,
-            dimension=dimension, protocol=campaign.protocol, **campaign.settings_fields(dimension))
+            dimension=dimension, protocol=campaign.protocol, **campaign.settings_fields(dimension, rounded=rounded))
     except InputError as error:
         section = "box" if dimension == 3 else "box_2d"
         raise InputError(f"campaign {str(campaign.source)!r}: the settings of [{section}], [gradation], [contact] "

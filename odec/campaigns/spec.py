@@ -17,8 +17,8 @@ settings, validated on load. Every error names the file, the key path and what i
                  stiffness_per_layer_width
     [numerics]   timestep_fraction, inertial_number, history_rows
     [loading]    normal_load ("stress": sigma held on the shrinking shear plane; "force": the constant vertical
-                 force sigma L W, stresses over the nominal area), target_void_ratio, generation_void_ratio,
-                 stop_after_peak
+                 force sigma L W, stresses over the nominal area), target_void_ratio, generation_void_ratio
+                 ("settle": spheres and discs settle where the protocol would grow them), stop_after_peak
                  (the keys of [contact], [numerics] and [loading], and every setting's range, come from the
                  settings' schema, odec.shear.settings)
     [execution]  executor ("local" or "slurm"), workers (0: one per core), timeout_s, library (file)
@@ -34,7 +34,7 @@ from ..errors import InputError
 from ..shear.gradation import DEFAULT_CU, DEFAULT_D50_MM, Gradation
 from ..shear.settings import SETTINGS, settings_in_table
 from ..validation import no_control_characters
-from ..shear.protocols import PROTOCOLS, get_protocol
+from ..shear.protocols import PROTOCOLS, SETTLE, get_protocol, with_given
 from ..library.store import check_sample_name, open_library
 from ..clumps.builtin import BUILTIN_CLUMPS
 
@@ -94,26 +94,26 @@ class Campaign:
     loading: dict = field(default_factory=dict)
     grain_counts: tuple = ()  # [grid] grains: a sample-size axis (empty: the [box] / [box_2d] sample alone)
 
-    def settings_fields(self, dimension):
+    def settings_fields(self, dimension, *, rounded=False):
         """`ShearSettings` fields of a ``dimension``-D run: the protocol's, then the file's [contact], [numerics] and
         [loading] keys (the sample's size comes from [box] / [box_2d]).
 
         Parameters
         ----------
         dimension : {2, 3}
+        rounded : bool
+            For spheres or discs, which take the protocol's settings for rounded grains (its generation), unless
+            [loading] prepares them otherwise (``odec.shear.protocols.with_given``).
 
         Returns
         -------
         dict
         """
 
-        fields = get_protocol(self.protocol).settings_for(dimension)
+        fields = get_protocol(self.protocol).settings_for(dimension, rounded=rounded)
         for key in ("grains", "box_length_mm", "box_width_mm", "gap_mm"):  # these come from [box] / [box_2d]
             fields.pop(key, None)
-        fields.update(self.contact)
-        fields.update(self.numerics)
-        fields.update(self.loading)
-        return fields
+        return with_given(fields, {**self.contact, **self.numerics, **self.loading})
 
     @property
     def base(self):
@@ -235,12 +235,16 @@ def _read_setting(reader, key, setting, default=None):
 
 def _settings_table(source, table, data):
     """A [contact], [numerics] or [loading] table as ShearSettings fields: only the keys the file gives (the
-    protocol supplies the others), each checked against its schema (odec.shear.settings)."""
+    protocol supplies the others), each checked against its schema (odec.shear.settings); generation_void_ratio
+    also takes "settle" (odec.shear.protocols.SETTLE)."""
     allowed = settings_in_table(table)
     reader = _Reader(source, table, data.get(table, {}))
     reader.allow(tuple(allowed))
-    return {setting.name: _read_setting(reader, key, setting) for key, setting in allowed.items()
-            if key in reader.table}
+    generation = reader.table.get("generation_void_ratio")
+    if isinstance(generation, str) and generation != SETTLE:
+        reader.fail(f"must be a void ratio or {SETTLE!r}, got {generation!r}", "generation_void_ratio")
+    return {setting.name: SETTLE if setting.name == "generation_void_ratio" and reader.table[key] == SETTLE
+            else _read_setting(reader, key, setting) for key, setting in allowed.items() if key in reader.table}
 
 
 def _material(source, k, table, base):

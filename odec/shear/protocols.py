@@ -20,6 +20,8 @@ from .settings import ShearSettings
 # balls and walls have 1e7 N/m per metre of disc thickness, so a contact has 5e6 N/m per metre of layer width.
 DAS_3D_PARTICLE_STIFFNESS = 1.0e3  # N/m, particles and walls (L1089)
 DAS_2D_PARTICLE_STIFFNESS = 1.0e7  # N/m per m of thickness, particles and walls (L1033)
+DAS_3D_VOID_RATIO = 0.45  # the 3D samples' generation (L1089)
+DAS_2D_VOID_RATIO = 0.30  # the 2D samples' generation, of areas (L1033)
 # Walls: soft grains must never pass through the box's mesh walls (at Hertz E = 1e7 every clump run lost grains
 # through them), so walls are stiffer than grain contacts by this factor. A sub-sphere's centre crosses a wall when
 # a contact force reaches k_wall r: at 10 x, 0.075 N for the Daytona clump's smallest sub-sphere (15 um), only 2.5
@@ -100,8 +102,10 @@ class Protocol:
     # when set, the box and gap in ``settings`` are for grains of this D50 (mm) and scale with a test's own D50,
     # so every sand gets the same sample in grain units; None: they are fixed lengths (the dissertation's box)
     reference_d50_mm: float | None = None
+    # ``rounded_settings[d]``: fields that spheres (3D) and discs (2D) take on top of ``settings[d]`` (clumps do not)
+    rounded_settings: dict = field(default_factory=dict)
 
-    def settings_for(self, dimension, d50_mm=None):
+    def settings_for(self, dimension, d50_mm=None, *, rounded=False):
         """The protocol's `ShearSettings` fields for the ``dimension``-D test (a copy).
 
         Parameters
@@ -111,6 +115,8 @@ class Protocol:
             The test's median grain size (mm). With a protocol whose lengths scale (``reference_d50_mm``), the box
             and the gap are scaled by d50_mm / reference_d50_mm (rounded to 9 decimals, so the reference D50
             itself gives them unchanged); without it, they are the reference D50's.
+        rounded : bool
+            For spheres or discs: with the protocol's ``rounded_settings`` (the dissertation grows them in place).
 
         Returns
         -------
@@ -122,8 +128,12 @@ class Protocol:
         '2.520'
         >>> get_protocol("dissertation").settings_for(3, d50_mm=0.1875)["box_length_mm"]
         4.0
+        >>> get_protocol("dissertation").settings_for(3, rounded=True)["generation_void_ratio"]
+        0.45
         """
         fields = dict(self.settings.get(dimension, {}))
+        if rounded:
+            fields.update(self.rounded_settings.get(dimension, {}))
         if self.reference_d50_mm is not None and d50_mm is not None:
             scale = round(d50_mm / self.reference_d50_mm, 9)
             for key in _SCALED_LENGTHS:
@@ -131,7 +141,7 @@ class Protocol:
                     fields[key] *= scale
         return fields
 
-    def shear_settings(self, dimension=3, **fields):
+    def shear_settings(self, dimension=3, *, rounded=False, **fields):
         """`ShearSettings` of the protocol's ``dimension``-D test, with ``fields`` given overriding its values.
 
         ``ShearSettings()`` alone holds each field's bare default (grain friction 0.5, for one); a protocol is the
@@ -140,8 +150,11 @@ class Protocol:
         Parameters
         ----------
         dimension : {2, 3}
+        rounded : bool
+            For spheres or discs (see `settings_for`).
         **fields
-            Any `ShearSettings` fields (sigma_kpa, seed, gradation, ...).
+            Any `ShearSettings` fields (sigma_kpa, seed, gradation, ...), as `with_given` merges them (a
+            ``generation_void_ratio`` of ``SETTLE`` lets rounded grains settle).
 
         Returns
         -------
@@ -154,8 +167,8 @@ class Protocol:
         (0.25, 0.002, 1600, 'default')
         """
         d50 = fields["gradation"].d50_mm if "gradation" in fields else None
-        return ShearSettings(**{**self.settings_for(dimension, d50), "dimension": dimension, "protocol": self.name,
-                                **fields})
+        return ShearSettings(**with_given(self.settings_for(dimension, d50, rounded=rounded),
+                                          {"dimension": dimension, "protocol": self.name, **fields}))
 
     def shear_for(self, dimension, rounded):
         """Shear displacement (mm) for rounded (spheres, discs) or angular grains in the protocol's own box.
@@ -201,6 +214,51 @@ class Protocol:
 
 _SCALED_LENGTHS = ("box_length_mm", "box_width_mm", "gap_mm")
 
+# The word a user gives as generation_void_ratio (campaign [loading], --generation-void-ratio) for grains that
+# settle under gravity where the protocol would grow them (the studies run before the dissertation protocol grew
+# its spheres and discs keep their runs this way).
+SETTLE = "settle"
+_PREPARATIONS = ("generation_void_ratio", "target_void_ratio")  # two ways of preparing a sample: one at a time
+
+
+def with_given(protocol_fields, given):
+    """A protocol's `ShearSettings` fields with the ones a user gave winning.
+
+    The two ways of preparing a sample exclude each other, so a given ``target_void_ratio`` replaces the
+    protocol's ``generation_void_ratio`` (and the reverse), and a given ``generation_void_ratio`` of ``SETTLE``
+    removes the protocol's: the grains settle under gravity.
+
+    Parameters
+    ----------
+    protocol_fields : dict
+        From `Protocol.settings_for`.
+    given : dict
+        Fields the user set (a campaign's tables, command-line options).
+
+    Returns
+    -------
+    dict
+        Fields for `ShearSettings` (``SETTLE`` turned into None).
+
+    Examples
+    --------
+    >>> das = get_protocol("dissertation").settings_for(3, rounded=True)
+    >>> with_given(das, {})["generation_void_ratio"]
+    0.45
+    >>> "generation_void_ratio" in with_given(das, {"target_void_ratio": 0.6})
+    False
+    >>> with_given(das, {"generation_void_ratio": SETTLE})["generation_void_ratio"] is None
+    True
+    """
+    fields = dict(protocol_fields)
+    if any(given.get(name) is not None for name in _PREPARATIONS):
+        for name in _PREPARATIONS:
+            fields.pop(name, None)
+    fields.update(given)
+    if fields.get("generation_void_ratio") == SETTLE:
+        fields["generation_void_ratio"] = None
+    return fields
+
 # the dissertation keeps the vertical force constant (L1041, L1097): stresses are forces over the nominal area
 _COMMON = {"normal_load": "force", "friction": 0.5, "density": 2500.0, "restitution": 0.5,
            "inertial_number": INERTIAL_NUMBER, "wall_friction": 0.0}
@@ -236,14 +294,19 @@ PROTOCOLS = {
         name="dissertation",
         description="Das, chapter 7: linear contacts (PFC's kn = ks = 1e3 N/m in 3D, 1e7 N/m per m in 2D), "
                     "friction 0.5, 800 grains in 4 x 4 mm (3D) and 416 discs in 12 mm (2D), D50 0.375 mm, "
+                    "spheres and discs grown in place at e = 0.45 (3D) and 0.30 (2D), clumps settled, "
                     "constant vertical force, three assemblies",
         settings={
-            # generated by the dissertation at its test friction (PFC's radius expansion is not available);
-            # packing with the test's friction gives the loosest random packing of this pluviation
+            # clumps settle at the test's friction (LIGGGHTS cannot grow multisphere bodies in place): packing
+            # with the test's friction gives the loosest random packing of this pluviation
             3: {**_das_linear(DAS_3D_PARTICLE_STIFFNESS), "grains": 800, "box_length_mm": 4.0, "box_width_mm": 4.0},
             2: {**_das_linear(DAS_2D_PARTICLE_STIFFNESS), "stiffness_per_layer_width": True,
                 "grains": 416, "box_length_mm": 12.0},
         },
+        # spheres and discs are generated as Das generated them, grown in place at his void ratios (L1089: e = 0.45
+        # in 3D; L1033: 0.30 in 2D); docs/validation/generation/ measures it against settling
+        rounded_settings={3: {"generation_void_ratio": DAS_3D_VOID_RATIO},
+                          2: {"generation_void_ratio": DAS_2D_VOID_RATIO}},
         normal_stress_kpa={3: (150.0, 200.0, 250.0), 2: (50.0, 100.0, 150.0, 200.0)},
         assemblies=3,
         # shear displacement (rounded, angular): 3D 1.6 mm spheres / 2.1 mm Daytona (L1099), 2D 2.8 / 3.0 mm
