@@ -45,7 +45,8 @@ def test_growth_refuses_clumps_a_target_void_ratio_and_a_sample_too_loose_for_th
         make_input_set(ShearSettings(**SMALL_2D, generation_void_ratio=0.3), daytona)
     with pytest.raises(InputError, match="target_void_ratio .* or generation_void_ratio .* not both"):
         ShearSettings(**SMALL_2D, generation_void_ratio=0.3, target_void_ratio=0.25)
-    with pytest.raises(InputError, match="generation_void_ratio 4.5 needs the 120 grains .* more than the box holds"):
+    with pytest.raises(InputError, match="generation_void_ratio 4.5 needs the 120 grains .* more than the box holds"
+                                         ".*--generation-void-ratio settle"):
         make_input_set(ShearSettings(**SMALL_2D, generation_void_ratio=4.5), GrainShape.disc())
 
 

@@ -696,6 +696,11 @@ def _expected_solid(settings, shape, derived, length_m, width_m):
     return derived.solid_volume_m3, length_m * width_m
 
 
+# the dissertation protocol grows spheres and discs without being asked: say how to let them settle instead
+_SETTLE_HINT = (", or let the grains settle under gravity (--generation-void-ratio settle, "
+                'generation_void_ratio = "settle")')
+
+
 def _growth_variables(settings, shape, derived, length_m, width_m, params):
     """The LIGGGHTS variables of the generation by growth (grow.in), and the insertion region below the lid's
     expected height; refuses clumps and void ratios the box cannot hold."""
@@ -711,11 +716,11 @@ def _growth_variables(settings, shape, derived, length_m, width_m, params):
     if zbot + height > params["zplaten0"]:
         raise InputError(f"generation_void_ratio {e:g} needs the {settings.grains} grains {height * 1e3:.3g} mm high, "
                          f"more than the box holds ({(params['zplaten0'] - zbot) * 1e3:.3g} mm): give a lower void "
-                         f"ratio")
+                         f"ratio{_SETTLE_HINT}")
     fill_top = zbot + GROWTH_FILL * height
     if fill_top <= params["fill_zlo"]:
         raise InputError(f"generation_void_ratio {e:g}: the sample would be {height * 1e3:.3g} mm high, too low to "
-                         f"insert its grains")
+                         f"insert its grains: give more grains{_SETTLE_HINT}")
     scale = GROWTH_START_SCALE[settings.dimension]
     power = 2 if two_d else 3
     chunk_steps = max(50, int(math.ceil(params["settle_steps"] / GROWTH_CHUNKS)))
