@@ -62,3 +62,4 @@ nav:
       - Calibration: validation/calibration/README.md
       - Generation by growth: validation/generation/README.md
       - Blind prediction: validation/prediction/README.md
+      - Peaks of the 2D discs: validation/peaks/README.md
