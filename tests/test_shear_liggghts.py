@@ -204,3 +204,36 @@ def test_a_shear_that_stops_after_its_peak_is_the_full_shear_cut_short(tmp_path)
     # chunks continue one run (no set-up between them): the curve so far is the full run's, bit for bit
     assert cut.history.equals(full.history.iloc[:rows].reset_index(drop=True))
     assert cut.summary.tau_peak_kpa == full.summary.tau_peak_kpa
+
+
+def test_a_worker_takes_the_next_test_while_another_process_runs_one(tmp_path):
+    # two campaign processes share a folder: a worker that meets a test the other process holds must run the next
+    # test meanwhile, not wait (it once idled a core for 20 minutes), and read the held one once it is free
+    import threading
+
+    from odec.liggghts.profile import LiggghtsProfile
+    from odec.shear.executor import _run_local
+    from odec.shear.locks import run_lock
+    from odec.shear.series import series_specs
+    from odec.shear.states import DONE
+
+    shape, _ = load_shape("spheres")
+    held, free = series_specs(ShearSettings(seed=7, **TINY), [100.0, 200.0], shape)
+    results = {}
+    with run_lock(tmp_path / held.key) as mine:  # as the other process holds it
+        assert mine
+        worker = threading.Thread(target=lambda: results.update(
+            (s.run.key, s) for s in _run_local([held, free], tmp_path, workers=1, profile=LiggghtsProfile(), timeout=600,
+                                               board=None, stream=None, name="test")))
+        worker.start()
+        record = tmp_path / free.key / "run.json"
+        for _ in range(600):  # the free test runs to its end while the other one stays held
+            if record.exists() and json.loads(record.read_text()).get("status") == "complete":
+                break
+            worker.join(0.5)
+        assert record.exists() and json.loads(record.read_text())["status"] == "complete", (
+            "the worker waited for the held test instead of running the free one")
+        assert not (tmp_path / held.key / "run.json").exists()
+    worker.join(600)
+    assert not worker.is_alive()
+    assert results[free.key].status == DONE and results[held.key].status == DONE

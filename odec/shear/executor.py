@@ -220,30 +220,33 @@ def _run_local(todo, base, *, workers, profile, timeout, board, stream, name):
     workers = workers or os.cpu_count() or 1
     stop = threading.Event()
 
-    def one(run):
+    def one(run, again):
+        if again:  # another process ran it a moment ago: give it a second before looking again
+            stop.wait(1.0)
+        if stop.is_set():
+            return RunState(run, FAILED, "did not start")
         callback = board.callback(run.label) if board else None
-        state = RunState(run, FAILED, "did not start")
         try:
-            while not stop.is_set():
-                state = execute_run(run, base / run.key, profile=profile, timeout=timeout, progress=callback)
-                if state.status != BUSY:
-                    break
-                stop.wait(1.0)  # another process runs it: wait for it to finish (or die), then check again
+            state = execute_run(run, base / run.key, profile=profile, timeout=timeout, progress=callback)
         except OdecError as error:
             state = RunState(run, FAILED, str(error))
-        finally:
-            if board:
-                board.finished(run.label, failed=state.status != DONE)
+        if board and state.status != BUSY:
+            board.finished(run.label, failed=state.status != DONE)
         return state
 
     results = []
     with ThreadPoolExecutor(max_workers=min(workers, len(todo))) as pool:
-        futures = {pool.submit(one, run) for run in todo}
+        # a run another process is running goes to the back of the queue, so that its worker takes the next run
+        # rather than wait; once only such runs are left, each is looked at again every second until it ends
+        futures = {pool.submit(one, run, False) for run in todo}
         try:
             while futures:
                 finished, futures = wait(futures, timeout=1.0, return_when=FIRST_COMPLETED)
                 for future in finished:
                     state = future.result()
+                    if state.status == BUSY and not stop.is_set():
+                        futures.add(pool.submit(one, state.run, True))
+                        continue
                     results.append(state)
                     if state.status not in (DONE, BUSY) and stream is not None:
                         print(f"  {state.run.label}: {state.status}: {state.reason}", file=stream, flush=True)
