@@ -106,8 +106,9 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False)
     parser.set_defaults(default_grains=grains, default_box_mm=box_mm, own_sample=own_sample)
 
 
-def _settings(args):
-    """ShearSettings from the options: the protocol's values, overridden by every option given."""
+def _settings(args, *, rounded=False):
+    """ShearSettings from the options: the protocol's values (for spheres or discs with ``rounded``, its settings for
+    rounded grains, as campaigns take them), overridden by every option given (`odec.shear.protocols.with_given`)."""
     from .shear.gradation import Gradation
     from .shear.protocols import get_protocol, with_given
     from .shear.settings import SETTINGS, ShearSettings
@@ -120,7 +121,7 @@ def _settings(args):
         gradation = Gradation.from_d50_cu(*_d50_cu(args))
     dimension = getattr(args, "dimension", 3)
     protocol = get_protocol(args.protocol)
-    fields = protocol.settings_for(dimension, gradation.d50_mm)
+    fields = protocol.settings_for(dimension, gradation.d50_mm, rounded=rounded)
     if args.own_sample:  # the command's own sample replaces the protocol's
         fields.update(grains=args.default_grains, box_length_mm=args.default_box_mm, box_width_mm=args.default_box_mm)
     fields.setdefault("grains", args.default_grains)
@@ -163,21 +164,16 @@ def _sample_gradation(args):
     args.d50_mm, args.cu = row["d50_mm"], row["cu"]
 
 
-def _protocol_for_shape(args, settings, shape):
-    """The protocol's settings that depend on the grains, as campaigns take them: for spheres and discs its
-    settings for rounded grains (the dissertation grows them in place) unless --generation-void-ratio or
-    --target-void-ratio was given; and, without --shear-mm, its shear distance for this shape (its own box's
-    distance, scaled to this box's length: the same fraction of the length)."""
+def _protocol_shear(args, settings, shape):
+    """The protocol's shear distance for this shape when --shear-mm was not given: its own box's distance, scaled
+    to this box's length as campaigns do (the same fraction of the length)."""
     from dataclasses import replace
 
     from .shear.protocols import get_protocol
 
-    protocol = get_protocol(args.protocol)
-    if shape.is_sphere and args.generation_void_ratio is None and args.target_void_ratio is None:
-        settings = replace(settings, **protocol.rounded_settings.get(settings.dimension, {}))
     if args.shear_mm is not None:
         return settings
-    shear = protocol.shear_for_box(settings.dimension, shape.is_sphere, settings.box_length_mm)
+    shear = get_protocol(args.protocol).shear_for_box(settings.dimension, shape.is_sphere, settings.box_length_mm)
     return settings if shear is None else replace(settings, shear_displacement_mm=shear)
 
 
@@ -213,15 +209,14 @@ def cmd_shear(args):
     from .shear.setup import sample_size
     from .stats import mean_spread
 
-    if args.sample:
+    if args.sample:  # a library sample's clumps, drawn for the settings (its gradation)
         _sample_gradation(args)
-    settings = _settings(args)
-    if args.sample:
-        settings, shape = _library_shape(args, settings)
+        settings, shape = _library_shape(args, _settings(args))
         source = None
     else:
         shape, source = load_shape(args.particles, dimension=args.dimension)
-    settings = _protocol_for_shape(args, settings, shape)
+        settings = _settings(args, rounded=shape.is_sphere)
+    settings = _protocol_shear(args, settings, shape)
     assemblies = args.assemblies or get_protocol(args.protocol).assemblies
     if assemblies < 1:
         raise OdecError(f"--assemblies must be at least 1, got {assemblies}")

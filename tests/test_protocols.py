@@ -93,11 +93,11 @@ def test_the_dissertation_protocol_grows_rounded_grains_unless_told_otherwise():
                             (["--generation-void-ratio", "0.5"], 0.5), (["--target-void-ratio", "0.6"], None)):
         args = cli.build_parser().parse_args(["shear", "--particles", "sphere", "--protocol", "dissertation",
                                               "-o", "unused", *extra])
-        assert cli._protocol_for_shape(args, cli._settings(args), shape).generation_void_ratio == expected, extra
+        assert cli._settings(args, rounded=shape.is_sphere).generation_void_ratio == expected, extra
     clump, _ = load_shape("daytona-beach-3d-1")
     args = cli.build_parser().parse_args(["shear", "--particles", "daytona-beach-3d-1", "--protocol",
                                           "dissertation", "-o", "unused"])
-    assert cli._protocol_for_shape(args, cli._settings(args), clump).generation_void_ratio is None
+    assert cli._settings(args, rounded=clump.is_sphere).generation_void_ratio is None
 
 
 def test_campaign_keys_override_the_protocol():
@@ -269,7 +269,7 @@ def test_the_protocols_shear_distance_scales_with_the_box_in_the_cli_as_in_campa
     args = cli.build_parser().parse_args(["shear", "--particles", "daytona-beach-3d-1", "--protocol", "dissertation",
                                           "--box-mm", "2", "2", "--grains", "100", "-o", "unused"])
     shape, _ = load_shape("daytona-beach-3d-1")
-    settings = cli._protocol_for_shape(args, cli._settings(args), shape)
+    settings = cli._protocol_shear(args, cli._settings(args), shape)
     assert settings.shear_mm == 1.05  # half the dissertation's box, half its 2.1 mm
 
 
