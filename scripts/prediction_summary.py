@@ -7,8 +7,8 @@ The status says how many of the campaign's tests are done; with every test done,
 Student-t 95 % interval over the assemblies, "≥" when some maximum was still rising) against the laboratory's
 37.4 degrees and issue 17's goal (within 3 degrees, an interval no wider than 2); before that, each assembly's angle
 from the stresses it has so far, marked incomplete. Then one row per test done: its maximum, the normal stress
-measured, tau / sigma (sigma the target, as envelopes take it) as an angle, where the maximum came, whether the peak was reached, the consolidated void
-ratio and the LIGGGHTS time. The prose around the block is not touched.
+measured, tau / sigma (sigma the target, as envelopes take it) as an angle, where the maximum came, whether the
+peak was reached, the consolidated void ratio and the LIGGGHTS time. The prose around the block is not touched.
 """
 
 import math
@@ -42,7 +42,7 @@ def status_lines():
     planned = plan_campaign(load_campaign(WORKFLOW))
     order = {run.key: k for k, run in enumerate(planned)}
     results = pd.read_csv(FOLDER / "results.csv", dtype={"key": str})
-    results = results.iloc[sorted(range(len(results)), key=lambda i: order.get(results["key"].iloc[i], len(order)))]
+    results = results.sort_values("key", key=lambda keys: keys.map(order).fillna(len(order)), kind="stable")
     [angles] = list(pd.read_csv(FOLDER / "angles.csv").itertuples())
     lab = laboratory_deg()
     stresses = ", ".join(f"{s:g}" for s in sorted(results["sigma_kpa"].unique()))

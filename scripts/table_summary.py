@@ -7,7 +7,8 @@ between their ``<!-- NAME -->`` markers) from the ``angles.csv`` and ``results.c
 maximum was still rising), each assembly's angle, the residual angle, the mean consolidated void ratio, the mean
 lowest and final vertical displacement, the peaks not reached and the tests rejected. ``stresses`` (where the page
 has the markers): each material's mean peak shear stress per normal stress beside the dissertation's. ``runs``:
-every test's label, key, seed, peak and how it was judged, in the results' order. The prose around the tables is not touched.
+every test's label, key, seed, peak and how it was judged, in the results' order. The prose around the tables is
+not touched.
 """
 
 import sys
@@ -29,8 +30,8 @@ RUN_COLUMNS = ["label", "key", "seed", "tau_peak_kpa", "displacement_at_peak_mm"
 def angles_table(folder):
     """The page's angle table, as a list of lines."""
     angles = pd.read_csv(folder / "angles.csv")
-    lines = ["| material | dim | tests | φ peak (°, mean ± 95 % CI over assemblies) | per assembly (°) | φ residual (°) "
-             "| void ratio consolidated | dz min / final (µm) | peaks not reached | rejected |",
+    lines = ["| material | dim | tests | φ peak (°, mean ± 95 % CI over assemblies) | per assembly (°) "
+             "| φ residual (°) | void ratio consolidated | dz min / final (µm) | peaks not reached | rejected |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in angles.itertuples():
         lines.append(f"| {row.material} | {row.dimension}D | {row.tests}/{row.tests_planned} | {phi_cell(row)} | "
