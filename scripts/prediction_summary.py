@@ -58,8 +58,9 @@ def status_lines():
                      f"{GOAL_CI_DEG:g}.")
     else:
         lines.append(f"No prediction yet: each assembly's angle from the stresses it has so far is "
-                     f"{angles.per_assembly_phi_peak_deg} degrees (incomplete, not a prediction; the laboratory "
-                     f"gives {lab:g}).")
+                     f"{angles.per_assembly_phi_peak_deg} degrees (incomplete, not a prediction"
+                     + ("; an assembly with a test still rising gives a lower bound" if angles.peaks_not_reached else "")
+                     + f"; the laboratory gives {lab:g}).")
     lines += ["", f"| test | τ max (kPa) | σ measured (kPa) | τ / σ as an angle (°) | maximum at (mm of "
               f"{results['sheared_mm'].max():.2f}) | peak reached | void ratio consolidated | LIGGGHTS s |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
