@@ -99,6 +99,8 @@ def test_shipped_workflows_load_and_plan():
     ("[campaign\nname='x'\n", "is not valid TOML"),
     ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"
      "[box]\ngrains=3\nlength_mm=0.5\n", r"make no valid 3D test: box 0.5 x 5.04 mm"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"
+     "[box]\ngrains=90000\n", r"make no valid 3D test: 90000 grains .* taller than the box is wide"),
 ])
 def test_bad_campaign_files_name_the_key(tmp_path, text, message):
     path = tmp_path / "bad.toml"
@@ -383,3 +385,21 @@ def test_a_size_study_reports_one_row_per_grain_count_and_a_size_plot(tmp_path):
     report = (out / "report" / "report.md").read_text()
     assert "size.png" in report and "curves-spheres-3d-100g.png" in report
     assert (out / "report" / "size.png").stat().st_size > 1000
+
+
+def test_the_report_says_which_samples_fall_short_of_astm_d3080_and_how(tmp_path):
+    """Each of ASTM D3080's two rules is named only when a sample breaks it: too few grains across or high, and less
+    than twice as wide as thick."""
+    from odec.campaigns.report import convergence_notes
+
+    campaign = load_campaign(tiny(tmp_path, assemblies=3))
+    row = {"material": "spheres", "dimension": 3, "peaks_not_reached": 0, "tests": 9, "tests_planned": 9,
+           "tests_rejected": 0}
+    table = pd.DataFrame([dict(row, grains=800, width_per_largest_grain=7.8, height_per_largest_grain=3.8),
+                          dict(row, grains=50000, width_per_largest_grain=40.0, height_per_largest_grain=25.0),
+                          dict(row, grains=40000, width_per_largest_grain=40.0, height_per_largest_grain=7.5)])
+    notes = convergence_notes(campaign, table)
+    assert len(notes) == 2
+    assert notes[0].startswith("spheres 3D, 800 grains") and "below ASTM D3080's 10 and 6" in notes[0]
+    assert notes[1].startswith("spheres 3D, 50000 grains") and "less than 2 times as wide as it is high" in notes[1]
+    assert "every sample meets ASTM D3080" in convergence_notes(campaign, table.iloc[2:])[0]

@@ -39,6 +39,7 @@ def test_clumps_lists_and_exports(tmp_path, capsys):
     (["--box-mm", "1", "1"], "five median grains"),
     (["--friction", "nan"], "friction"),
     (["--grains", "0"], "grains"),
+    (["--grains", "100000"], "taller than the box is wide"),
 ])
 def test_bad_shear_values_refused_before_liggghts(tmp_path, capsys, args, message):
     out = tmp_path / "out"

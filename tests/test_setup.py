@@ -81,6 +81,8 @@ def test_same_settings_same_files():
     ({"seed": -2}, "seed"),
     ({"grains": 30, "box_length_mm": 2.0, "box_width_mm": 2.0}, "at least 2 grains of height"),
     ({"density": "2500 $x"}, "density"),
+    ({"grains": 100000}, "taller than the box is wide"),
+    ({"dimension": 2, "grains": 5000, "box_length_mm": 12.0, "box_width_mm": 5.0}, "taller than the box is wide"),
 ])
 def test_bad_settings_refused(kwargs, message):
     with pytest.raises(InputError, match=message):
@@ -108,8 +110,31 @@ def test_sample_size_judges_the_box_by_the_longest_grain_not_d50():
     assert clumps.largest_grain_mm == pytest.approx(clump.longest_extent * spheres.largest_grain_mm)
     assert clumps.width_ratio < spheres.width_ratio < 10 and not spheres.meets_astm_d3080
     assert "below ASTM D3080" in clumps.describe()
-    assert SampleSize(0.5, 5.0, 3.0).meets_astm_d3080 and not SampleSize(0.5, 5.0, 2.9).meets_astm_d3080
-    assert "meets ASTM D3080" in SampleSize(0.5, 5.0, 3.0).describe()
+    assert SampleSize(0.5, 6.0, 3.0).meets_astm_d3080 and not SampleSize(0.5, 6.0, 2.9).meets_astm_d3080
+    assert "meets ASTM D3080" in SampleSize(0.5, 6.0, 3.0).describe()
+    # 10 and 6 times its largest grain, but less than twice as wide as thick
+    thick = SampleSize(0.5, 5.0, 3.0)
+    assert thick.too_thick and not thick.meets_astm_d3080
+    assert "less than 2 times as wide as high" in thick.describe() and "ASTM D3080 (" not in thick.describe()
+
+
+def test_a_sample_is_refused_taller_than_wide_and_described_thicker_than_half_its_width():
+    from odec.shear.setup import sample_size
+
+    sphere = GrainShape.sphere()
+    heights = {}
+    for grains in (800, 1500):
+        size = sample_size(ShearSettings(grains=grains), sphere)
+        heights[grains] = size.height_mm
+        assert size.too_thick == (grains == 1500)
+        assert ("less than 2 times as wide as high" in size.describe()) == (grains == 1500)
+    assert heights[800] < 2.0 < heights[1500] < 4.0  # the 4 mm box: half its width lies between
+    with pytest.raises(InputError, match=r"100000 grains fill the 4 x 4 mm box about 2\d\d mm high.*"
+                                         r"at most about 8\d\d grains"):
+        ShearSettings(grains=100000)
+    # a wide enough sample that meets the grain ratios also meets the standard; too thick, it does not
+    wide = sample_size(ShearSettings(grains=40000, box_length_mm=20.0, box_width_mm=20.0), sphere)
+    assert wide.width_ratio >= 10 and wide.height_ratio >= 6 and not wide.too_thick and wide.meets_astm_d3080
 
 
 def test_gradation_cu_and_the_plain_statement_on_a_sample_gradation():

@@ -64,3 +64,13 @@ def test_the_dissertation_grid_pages_print_what_their_committed_tables_hold(monk
     for page in module.PAGES:
         assert module.page_text(page) == page.read_text(), (
             f"{page.relative_to(REPO)} is not what scripts/table_summary.py makes of the committed tables; run it")
+
+
+@pytest.mark.parametrize("workflow", WORKFLOWS)
+def test_every_shipped_workflow_plans_samples_at_least_twice_as_wide_as_high(workflow):
+    """ASTM D3080's width to thickness ratio, as docs/shear.md says every shipped workflow keeps."""
+    from odec.shear.setup import sample_size
+
+    campaign = load_campaign(REPO / workflow)
+    thick = {run.label for run in plan_campaign(campaign) if sample_size(run.settings, run.shape).too_thick}
+    assert not thick, f"{workflow}: samples less than twice as wide as high: {sorted(thick)}"

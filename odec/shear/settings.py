@@ -25,6 +25,10 @@ CONTACT_MODELS = ("hertz", "hooke/stiffness")
 # sigma L W (the dissertation's constant vertical force) and stresses are forces over the nominal area L W
 NORMAL_LOADS = ("stress", "force")
 MIN_HEIGHT_GRAINS = 2  # a sample lower than two median grains has no shear plane through grains
+# ASTM D3080: a direct shear specimen at least twice as wide as it is thick. A sample estimated taller than its box
+# is wide is refused; one between is run and described as thicker than the standard's ratio (setup.SampleSize).
+ASTM_D3080_WIDTH_PER_THICKNESS = 2.0
+MAX_HEIGHT_PER_WIDTH = 1.0
 DEFAULT_SHEAR_FRACTION = 0.4  # shear displacement / box length when none is given
 VOID_RATIO_TOLERANCE = 0.02  # a test prepared to a target void ratio must end its consolidation this close to it
 _PROTOCOL_NAME = re.compile(r"[a-z][a-z0-9_-]{0,31}")
@@ -271,6 +275,7 @@ class ShearSettings:
                 raise InputError(f"{self.grains} discs fill the {self.box_length_mm:.4g} mm box only about "
                                  f"{height:.3g} mm high; a shear test needs at least {MIN_HEIGHT_GRAINS} grains "
                                  f"of height")
+            self._check_not_too_tall(height, self.box_length_mm, f"{self.box_length_mm:.4g} mm box")
             return
         if min(self.box_length_mm, self.box_width_mm) < 5.0 * d50:
             raise InputError(
@@ -286,6 +291,19 @@ class ShearSettings:
                 f"{self.grains} grains fill the {self.box_length_mm:.4g} x {self.box_width_mm:.4g} mm box only about "
                 f"{height:.3g} mm high ({height / d50:.2g} median grains); a shear test needs at least "
                 f"{MIN_HEIGHT_GRAINS} grains of height: use about {needed} grains or a smaller box")
+        self._check_not_too_tall(height, min(self.box_length_mm, self.box_width_mm),
+                                 f"{self.box_length_mm:.4g} x {self.box_width_mm:.4g} mm box")
+
+    def _check_not_too_tall(self, height_mm, width_mm, box):
+        """Refuse a sample estimated taller than its box is wide: a column, not a direct shear sample (ASTM D3080
+        asks for a width at least twice the thickness)."""
+        if height_mm > MAX_HEIGHT_PER_WIDTH * width_mm:
+            half = int(self.grains * width_mm / (ASTM_D3080_WIDTH_PER_THICKNESS * height_mm))
+            raise InputError(
+                f"{self.grains} grains fill the {box} about {height_mm:.3g} mm high, taller than the box is wide "
+                f"({width_mm:.4g} mm): a column, not a direct shear sample, which ASTM D3080 makes at least "
+                f"{ASTM_D3080_WIDTH_PER_THICKNESS:g} times as wide as thick; use at most about {half} grains or a "
+                f"larger box")
 
     @property
     def shear_mm(self):

@@ -20,7 +20,7 @@ from ..clumps.shapes import GrainMixture, GrainShape, shape_record  # noqa: F401
 from ..errors import InputError
 from ..liggghts import stl
 from ..liggghts.seeds import liggghts_seeds
-from .settings import ShearSettings  # noqa: F401 (the settings, importable here)
+from .settings import ASTM_D3080_WIDTH_PER_THICKNESS, ShearSettings  # noqa: F401 (the settings, importable here)
 
 # Servo: platen speed = vservo * g e / (1 + |g e|) for a relative force error e. g = 2 holds sigma within 1 % on
 # Hertz samples; a linear (hooke/stiffness) sample rang at +-25 % with it, and holds its mean with 0.5.
@@ -216,7 +216,7 @@ def layer_width_m(settings, shape):
 
 
 # ASTM D3080 (direct shear of soils): specimen width at least 10, and initial thickness at least 6, times the
-# largest particle
+# largest particle (and at least twice as wide as thick: settings.ASTM_D3080_WIDTH_PER_THICKNESS)
 ASTM_D3080_WIDTH_RATIO = 10.0
 ASTM_D3080_THICKNESS_RATIO = 6.0
 
@@ -238,8 +238,14 @@ class SampleSize:
         return self.height_mm / self.largest_grain_mm
 
     @property
+    def too_thick(self):
+        """Whether the sample is less than twice as wide as it is high (ASTM D3080's width to thickness ratio)."""
+        return self.width_mm < ASTM_D3080_WIDTH_PER_THICKNESS * self.height_mm
+
+    @property
     def meets_astm_d3080(self):
-        return self.width_ratio >= ASTM_D3080_WIDTH_RATIO and self.height_ratio >= ASTM_D3080_THICKNESS_RATIO
+        return (self.width_ratio >= ASTM_D3080_WIDTH_RATIO and self.height_ratio >= ASTM_D3080_THICKNESS_RATIO
+                and not self.too_thick)
 
     def describe(self):
         """One line: the ratios, and what ASTM D3080 asks when they fall short.
@@ -251,9 +257,14 @@ class SampleSize:
         text = (f"sample {self.width_mm:.3g} mm wide and about {self.height_mm:.2g} mm high, "
                 f"{self.width_ratio:.1f} and {self.height_ratio:.1f} times its largest grain "
                 f"({self.largest_grain_mm:.3g} mm long)")
+        if self.too_thick:
+            text += (f"; less than {ASTM_D3080_WIDTH_PER_THICKNESS:g} times as wide as high (ASTM D3080's width to "
+                     "thickness ratio): the box's walls carry a larger share of the load")
         if self.meets_astm_d3080:
             return text + f"; meets ASTM D3080 (at least {ASTM_D3080_WIDTH_RATIO:g} and " \
                           f"{ASTM_D3080_THICKNESS_RATIO:g} times)"
+        if self.width_ratio >= ASTM_D3080_WIDTH_RATIO and self.height_ratio >= ASTM_D3080_THICKNESS_RATIO:
+            return text
         return text + f"; below ASTM D3080's {ASTM_D3080_WIDTH_RATIO:g} and {ASTM_D3080_THICKNESS_RATIO:g} " \
                       "times: the angle may depend on the sample size (see docs/validation/rev/)"
 
