@@ -74,3 +74,25 @@ def test_every_shipped_workflow_plans_samples_at_least_twice_as_wide_as_high(wor
     campaign = load_campaign(REPO / workflow)
     thick = {run.label for run in plan_campaign(campaign) if sample_size(run.settings, run.shape).too_thick}
     assert not thick, f"{workflow}: samples less than twice as wide as high: {sorted(thick)}"
+
+
+def test_the_clump_study_differs_from_table_7_2_in_the_clump_alone(monkeypatch):
+    """workflows/clumps/daytona-3d.toml: its 39-sphere runs are table 7.2's Daytona runs key for key, its re-clumped
+    variants have their settings to the last field, and its clump files are what scripts/clump_variants.py makes."""
+    import importlib
+
+    table72 = {run.label: run for run in plan_campaign(load_campaign(REPO / "workflows" / "table7_2.toml"))
+               if run.material == "daytona"}
+    runs = plan_campaign(load_campaign(REPO / "workflows" / "clumps" / "daytona-3d.toml"))
+    assert len(runs) == 36
+    for run in runs:
+        twin = table72[run.label.replace(run.material, "daytona", 1)]
+        assert run.settings.as_dict() == twin.settings.as_dict()
+        assert (run.key == twin.key) == (run.material == "daytona")
+    spheres = {run.material: len(run.shape.radii) for run in runs}
+    assert spheres == {"daytona": 39, "daytona-s30": 30, "daytona-s20": 20, "daytona-s10": 10}
+
+    monkeypatch.syspath_prepend(str(REPO / "scripts"))
+    module = importlib.import_module("clump_variants")
+    for row in module.variants()[1:]:
+        assert (module.CLUMPS / f"{row['name']}.multisphere").read_text() == row["text"], row["name"]
