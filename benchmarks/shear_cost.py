@@ -16,6 +16,7 @@ its cost and marked rejected. Two tests run at once (``--workers``), as a campai
 are the same settings while the protocol is unchanged: their difference is the machine's noise.
 
     .venv/bin/python benchmarks/shear_cost.py [--grains 200 --box-mm 2 --shear-mm 0.3 --levers base walls-10x]
+    .venv/bin/python benchmarks/shear_cost.py --levers current clump-s30 clump-s20 clump-s10
 """
 
 import argparse
@@ -46,6 +47,11 @@ LEVERS = {
     "skin-0.2": ("neighbour skin 0.2 D50 instead of 0.1 (walls 40 x)",
                  ["--wall-stiffness", "20000", "--gap-mm", "0.04"], {"SKIN_FRACTION": 0.2}),
 }
+# the same Daytona shape in fewer spheres (scripts/clump_variants.py; workflows/clumps/daytona-3d.toml is the study)
+CLUMPS = Path(__file__).resolve().parents[1] / "workflows" / "clumps"
+for _spheres in (30, 20, 10):
+    LEVERS[f"clump-s{_spheres}"] = (f"table 7.8's clump re-clumped in {_spheres} spheres instead of 39",
+                                    ["--particles", str(CLUMPS / f"daytona-3d-s{_spheres}.multisphere")], {})
 DEFAULT_LEVERS = ["previous", "current", "timestep-0.3", "walls-10x", "walls-10x-gap-0.02", "inertial-8e-3",
                   "skin-0.05", "skin-0.2"]
 FULL_GRAINS, FULL_SHEAR_MM = 800, 2.1  # table 7.2's Daytona test
@@ -57,7 +63,8 @@ _RUNNER = ("import sys, json; import odec.shear.setup as setup\n"
 
 def run_lever(name, out, args):
     _, options, constants = LEVERS[name]
-    command = [sys.executable, "-c", _RUNNER, json.dumps(constants), "shear", "--sample", "Daytona Beach",
+    grains = [] if "--particles" in options else ["--sample", "Daytona Beach"]
+    command = [sys.executable, "-c", _RUNNER, json.dumps(constants), "shear", *grains,
                "--protocol", "dissertation", "--sigma-kpa", str(args.sigma_kpa), "--assemblies", "1",
                "--grains", str(args.grains), "--box-mm", str(args.box_mm), str(args.box_mm),
                "--shear-mm", str(args.shear_mm), "--workers", "1", "-o", str(out / name), *options]
