@@ -4,6 +4,7 @@ odec that would alter a committed run's inputs (a template, a constant, a protoc
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -96,3 +97,19 @@ def test_the_clump_study_differs_from_table_7_2_in_the_clump_alone(monkeypatch):
     module = importlib.import_module("clump_variants")
     for row in module.variants()[1:]:
         assert (module.CLUMPS / f"{row['name']}.multisphere").read_text() == row["text"], row["name"]
+
+
+def test_the_fluctuation_script_reads_a_curve_four_ways(monkeypatch):
+    """scripts/curve_fluctuation.py: a plateau at 50 kPa with one excursion to 80 kPa lasting 0.02 mm. The maximum
+    is the excursion's, the 0.1 mm running mean spreads it out, the plateau mean is the level."""
+    import importlib
+
+    monkeypatch.syspath_prepend(str(REPO / "scripts"))
+    module = importlib.import_module("curve_fluctuation")
+    x = np.linspace(0.0, 2.0, 401)  # 0.005 mm per row
+    tau = np.where(x < 0.2, 250.0 * x, 50.0)
+    tau[(x > 1.500) & (x < 1.520)] = 80.0  # rows 301-303
+    found = module.readings(pd.DataFrame({"shear_displacement_mm": x, "shear_stress_kpa": tau}))
+    assert found["maximum"] == 80.0 and found["half_rows"] == 80.0
+    assert found["smoothed"] == pytest.approx(50.0 + 30.0 * 3 / 20)
+    assert found["plateau"] == pytest.approx(50.0 + 30.0 * 3 / 201)
