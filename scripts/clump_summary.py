@@ -1,0 +1,67 @@
+"""Rewrite the table of the clump study (docs/validation/clumps/README.md, between its ``<!-- clumps -->`` markers)
+from the ``angles.csv`` and ``results.csv`` committed in docs/validation/clumps/daytona-3d/.
+
+    .venv/bin/python scripts/clump_summary.py
+
+One row per clump, the 39-sphere clump of table 7.8 first: its sub-spheres, phi peak as mean and Student-t 95 %
+interval over the assemblies ("≥" when some maximum was still rising), each assembly's angle, the difference of
+the mean from the 39-sphere clump's, the tests done of those planned, the peaks not reached, the mean consolidated
+void ratio, the mean LIGGGHTS time per test and that time over the 39-sphere clump's. The prose around the table
+is not touched.
+"""
+
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from odec.campaigns.plan import plan_campaign  # noqa: E402
+from odec.campaigns.spec import load_campaign  # noqa: E402
+from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
+
+WORKFLOW = REPO / "workflows" / "clumps" / "daytona-3d.toml"
+FOLDER = REPO / "docs" / "validation" / "clumps" / "daytona-3d"
+PAGE = REPO / "docs" / "validation" / "clumps" / "README.md"
+REFERENCE = "daytona"  # the material whose clump is table 7.8's own
+
+
+def clump_table():
+    """The page's table, as a list of lines."""
+    spheres = {run.material: len(run.shape.radii) for run in plan_campaign(load_campaign(WORKFLOW))}
+    angles = pd.read_csv(FOLDER / "angles.csv").set_index("material")
+    results = pd.read_csv(FOLDER / "results.csv")
+    seconds = results.groupby("material")["liggghts_seconds"].mean()
+    reference = angles.loc[REFERENCE]
+    lines = ["| clump | sub-spheres | φ peak (°, mean ± 95 % CI) | per assembly (°) | against 39 spheres (°) "
+             "| tests done of planned | peaks not reached | void ratio consolidated | LIGGGHTS s per test "
+             "| time against 39 spheres |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for material in sorted(spheres, key=lambda m: -spheres[m]):
+        if material not in angles.index or not angles.loc[material, "tests"]:
+            lines.append(f"| {material} | {spheres[material]} | not run yet | | | | | | | |")
+            continue
+        row = angles.loc[material]
+        difference = row.phi_peak_mean_deg - reference.phi_peak_mean_deg
+        lines.append(f"| {material} | {spheres[material]} | {phi_cell(row)} | {row.per_assembly_phi_peak_deg} | "
+                     + ("" if material == REFERENCE else f"{difference:+.1f}") + " | "
+                     f"{row.tests} of {row.tests_planned} | {row.peaks_not_reached} | "
+                     f"{row.void_ratio_consolidated_mean:.3f} | {seconds[material]:.0f} | "
+                     f"{seconds[material] / seconds[REFERENCE]:.2f} |")
+    return lines
+
+
+def page_text():
+    """The page with its table rewritten from the committed files."""
+    return replace_marked(PAGE, PAGE.read_text(), "clumps", clump_table())
+
+
+def main():
+    PAGE.write_text(page_text())
+    print(f"wrote the table of {PAGE}")
+
+
+if __name__ == "__main__":
+    main()
