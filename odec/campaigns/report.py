@@ -11,8 +11,8 @@ import numpy as np
 from ..atomic import save_figure_atomic, write_bytes_atomic, write_text_atomic
 from ..shear import analysis
 from ..shear.reference import TABLE_7_1, TABLE_7_2, TABLE_7_3
-from ..shear.settings import ASTM_D3080_WIDTH_PER_THICKNESS
-from ..shear.setup import ASTM_D3080_THICKNESS_RATIO, ASTM_D3080_WIDTH_RATIO, sample_size
+from ..shear.settings import ASTM_D3080_THICKNESS_RATIO, ASTM_D3080_WIDTH_PER_THICKNESS, ASTM_D3080_WIDTH_RATIO
+from ..shear.setup import sample_size
 from ..shear.states import DONE
 from ..figures import plain_text
 from ..stats import mean_spread

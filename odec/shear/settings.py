@@ -25,8 +25,11 @@ CONTACT_MODELS = ("hertz", "hooke/stiffness")
 # sigma L W (the dissertation's constant vertical force) and stresses are forces over the nominal area L W
 NORMAL_LOADS = ("stress", "force")
 MIN_HEIGHT_GRAINS = 2  # a sample lower than two median grains has no shear plane through grains
-# ASTM D3080: a direct shear specimen at least twice as wide as it is thick. A sample estimated taller than its box
-# is wide is refused; one between is run and described as thicker than the standard's ratio (setup.SampleSize).
+# ASTM D3080 (direct shear of soils): specimen width at least 10, and initial thickness at least 6, times the
+# largest particle, and the width at least twice the thickness (setup.SampleSize judges a sample by them). A sample
+# estimated taller than its box is wide is refused; one between is run and described as thicker than the standard.
+ASTM_D3080_WIDTH_RATIO = 10.0
+ASTM_D3080_THICKNESS_RATIO = 6.0
 ASTM_D3080_WIDTH_PER_THICKNESS = 2.0
 MAX_HEIGHT_PER_WIDTH = 1.0
 DEFAULT_SHEAR_FRACTION = 0.4  # shear displacement / box length when none is given

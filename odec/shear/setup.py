@@ -20,7 +20,8 @@ from ..clumps.shapes import GrainMixture, GrainShape, shape_record  # noqa: F401
 from ..errors import InputError
 from ..liggghts import stl
 from ..liggghts.seeds import liggghts_seeds
-from .settings import ASTM_D3080_WIDTH_PER_THICKNESS, ShearSettings  # noqa: F401 (the settings, importable here)
+from .settings import ASTM_D3080_THICKNESS_RATIO, ASTM_D3080_WIDTH_PER_THICKNESS, ASTM_D3080_WIDTH_RATIO
+from .settings import ShearSettings  # noqa: F401 (the settings, importable here)
 
 # Servo: platen speed = vservo * g e / (1 + |g e|) for a relative force error e. g = 2 holds sigma within 1 % on
 # Hertz samples; a linear (hooke/stiffness) sample rang at +-25 % with it, and holds its mean with 0.5.
@@ -213,12 +214,6 @@ def layer_width_m(settings, shape):
     if settings.dimension != 2:
         return settings.box_width_mm * 1e-3
     return LAYER_WIDTH_FACTOR * 2.0 * float(shape.radii.max()) * max(settings.gradation.sizes_mm) * 1e-3
-
-
-# ASTM D3080 (direct shear of soils): specimen width at least 10, and initial thickness at least 6, times the
-# largest particle (and at least twice as wide as thick: settings.ASTM_D3080_WIDTH_PER_THICKNESS)
-ASTM_D3080_WIDTH_RATIO = 10.0
-ASTM_D3080_THICKNESS_RATIO = 6.0
 
 
 @dataclass(frozen=True)
