@@ -238,9 +238,13 @@ class SampleSize:
         return self.width_mm < ASTM_D3080_WIDTH_PER_THICKNESS * self.height_mm
 
     @property
+    def grain_ratios_met(self):
+        """Whether the sample is at least 10 and 6 times its largest grain across and high (ASTM D3080)."""
+        return self.width_ratio >= ASTM_D3080_WIDTH_RATIO and self.height_ratio >= ASTM_D3080_THICKNESS_RATIO
+
+    @property
     def meets_astm_d3080(self):
-        return (self.width_ratio >= ASTM_D3080_WIDTH_RATIO and self.height_ratio >= ASTM_D3080_THICKNESS_RATIO
-                and not self.too_thick)
+        return self.grain_ratios_met and not self.too_thick
 
     def describe(self):
         """One line: the ratios, and what ASTM D3080 asks when they fall short.
@@ -258,7 +262,7 @@ class SampleSize:
         if self.meets_astm_d3080:
             return text + f"; meets ASTM D3080 (at least {ASTM_D3080_WIDTH_RATIO:g} and " \
                           f"{ASTM_D3080_THICKNESS_RATIO:g} times)"
-        if self.width_ratio >= ASTM_D3080_WIDTH_RATIO and self.height_ratio >= ASTM_D3080_THICKNESS_RATIO:
+        if self.grain_ratios_met:
             return text
         return text + f"; below ASTM D3080's {ASTM_D3080_WIDTH_RATIO:g} and {ASTM_D3080_THICKNESS_RATIO:g} " \
                       "times: the angle may depend on the sample size (see docs/validation/rev/)"
