@@ -12,7 +12,7 @@ from ..atomic import save_figure_atomic, write_bytes_atomic, write_text_atomic
 from ..shear import analysis
 from ..shear.reference import TABLE_7_1, TABLE_7_2, TABLE_7_3
 from ..shear.settings import ASTM_D3080_THICKNESS_RATIO, ASTM_D3080_WIDTH_PER_THICKNESS, ASTM_D3080_WIDTH_RATIO
-from ..shear.setup import sample_size
+from ..shear.setup import SampleSize, sample_size
 from ..shear.states import DONE
 from ..figures import plain_text
 from ..stats import mean_spread
@@ -292,11 +292,13 @@ def convergence_notes(campaign, table):
     for _, r in table.iterrows():
         group = f"{r['material']} {r['dimension']}D, {r['grains']} grains"
         width, height = r["width_per_largest_grain"], r["height_per_largest_grain"]
-        if math.isfinite(width) and width < ASTM_D3080_WIDTH_PER_THICKNESS * height:
+        # the table keeps the sample's size in units of its largest grain, which is all ASTM's rules look at
+        size = SampleSize(largest_grain_mm=1.0, width_mm=width, height_mm=height) if math.isfinite(width) else None
+        if size is not None and size.too_thick:
             notes.append(f"{group}: the sample is less than {ASTM_D3080_WIDTH_PER_THICKNESS:g} times as wide as it "
                          f"is high (about {width / height:.2g}), thicker than ASTM D3080's ratio: the box's walls "
                          "carry a larger share of the load than in a standard test")
-        if math.isfinite(width) and (width < ASTM_D3080_WIDTH_RATIO or height < ASTM_D3080_THICKNESS_RATIO):
+        if size is not None and not size.grain_ratios_met:
             notes.append(f"{group}: the sample is {r['width_per_largest_grain']:.1f} and "
                          f"{r['height_per_largest_grain']:.1f} times its largest grain across and high, below ASTM "
                          f"D3080's {ASTM_D3080_WIDTH_RATIO:g} and {ASTM_D3080_THICKNESS_RATIO:g}; a sample this small "
