@@ -68,9 +68,12 @@ def status_lines():
         bound = "" if row.peak_reached else "≥ "
         reached = f"yes ({row.peak_kind})" if row.peak_reached else "no (still rising)"
         angle = math.degrees(math.atan(row.tau_peak_kpa / row.sigma_kpa))  # as the envelope takes it
+        ranks = getattr(row, "mpi_ranks", 1)  # tables before the column ran every test serially
+        ranks = int(ranks) if isinstance(ranks, (int, float)) and math.isfinite(ranks) else 1
+        where = f" on {ranks} MPI ranks" if ranks > 1 else ""
         lines.append(f"| {row.label} | {row.tau_peak_kpa:.1f} | {row.sigma_measured_kpa:.1f} | {bound}{angle:.1f} | "
                      f"{row.displacement_at_peak_mm:.2f} | {reached} | {row.void_ratio_consolidated:.3f} | "
-                     f"{row.liggghts_seconds:.0f} |")
+                     f"{row.liggghts_seconds:.0f}{where} |")
     return lines
 
 

@@ -3,7 +3,8 @@
 #   bash scripts/validate.sh workflows/table7_2.toml table7_2 [--workers N] [--recorded RESULTS_CSV ...]
 # The campaign resumes where it stopped if its folder (odec-campaigns/...) survives. --recorded (given to both the
 # run and the report) takes the runs whose folders are gone from an earlier results.csv of the same keys, for
-# example the committed docs/validation/NAME/results.csv (read before the copy below replaces it).
+# example the committed docs/validation/NAME/results.csv (read before the copy below replaces it). With --only, just
+# those runs are run; the results and the report copied still cover every finished and recorded run.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 campaign="$1"; name="$2"; shift 2
@@ -14,6 +15,8 @@ for ((i = 1; i <= $#; i++)); do
   fi
 done
 .venv/bin/odec campaign run "$campaign" "$@" || true   # the report below lists runs that did not finish
+# results.csv over every finished run (a run with --only writes it for those runs alone)
+.venv/bin/odec campaign status "$campaign" ${recorded[@]+--recorded "${recorded[@]}"} >/dev/null || true
 .venv/bin/odec campaign report "$campaign" ${recorded[@]+--recorded "${recorded[@]}"}
 out="$(.venv/bin/python -c 'import sys; from odec.campaigns.spec import load_campaign; print(load_campaign(sys.argv[1]).output)' "$campaign")"
 mkdir -p "docs/validation/$name"
