@@ -17,6 +17,7 @@ are the same settings while the protocol is unchanged: their difference is the m
 
     .venv/bin/python benchmarks/shear_cost.py [--grains 200 --box-mm 2 --shear-mm 0.3 --levers base walls-10x]
     .venv/bin/python benchmarks/shear_cost.py --levers current clump-s30 clump-s20 clump-s10
+    .venv/bin/python benchmarks/shear_cost.py --workers 1 --levers current ranks-2
 """
 
 import argparse
@@ -52,6 +53,9 @@ CLUMPS = Path(__file__).resolve().parents[1] / "workflows" / "clumps"
 for _spheres in (30, 20, 10):
     LEVERS[f"clump-s{_spheres}"] = (f"table 7.8's clump re-clumped in {_spheres} spheres instead of 39",
                                     ["--particles", str(CLUMPS / f"daytona-3d-s{_spheres}.multisphere")], {})
+# one test on both cores (mpirun -np 2): compare with "current" one at a time, --workers 1
+LEVERS["ranks-2"] = ("the dissertation protocol on 2 MPI ranks (run with --workers 1: one test on the machine)",
+                     ["--ranks", "2"], {})
 DEFAULT_LEVERS = ["previous", "current", "timestep-0.3", "walls-10x", "walls-10x-gap-0.02", "inertial-8e-3",
                   "skin-0.05", "skin-0.2"]
 FULL_GRAINS, FULL_SHEAR_MM = 800, 2.1  # table 7.2's Daytona test
@@ -63,7 +67,9 @@ _RUNNER = ("import sys, json; import odec.shear.setup as setup\n"
 
 def run_lever(name, out, args):
     _, options, constants = LEVERS[name]
-    grains = [] if "--particles" in options else ["--sample", "Daytona Beach"]
+    # table 7.8's clump at table 7.2's gradation (the library sample would bring its own, D50 0.13 mm)
+    grains = ["--d50-mm", "0.375", "--cu", "1.5"]
+    grains += [] if "--particles" in options else ["--particles", "daytona-beach-3d-1"]
     command = [sys.executable, "-c", _RUNNER, json.dumps(constants), "shear", *grains,
                "--protocol", "dissertation", "--sigma-kpa", str(args.sigma_kpa), "--assemblies", "1",
                "--grains", str(args.grains), "--box-mm", str(args.box_mm), str(args.box_mm),

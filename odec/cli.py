@@ -101,7 +101,10 @@ def _shear_arguments(parser, *, grains, box_mm, shear_mm=None, own_sample=False)
             if setting.choices:
                 kwargs["choices"] = list(setting.choices)
         parser.add_argument(setting.option, **kwargs)
-    parser.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: cores)")
+    parser.add_argument("--workers", type=int, help="tests at once (default: one per core, or per RANKS cores)")
+    parser.add_argument("--ranks", type=int, default=1,
+                        help="MPI processes per test (mpirun -np RANKS; default 1). A parallel test is another "
+                             "realisation of the same test: results.csv and run.json record its ranks")
     parser.add_argument("--timeout", type=float, help="seconds allowed per LIGGGHTS run")
     parser.set_defaults(default_grains=grains, default_box_mm=box_mm, own_sample=own_sample)
 
@@ -200,6 +203,13 @@ def _library_shape(args, settings):
     return settings, assembly.shape
 
 
+def _profile(args):
+    """The LIGGGHTS profile the options ask for (``--ranks``)."""
+    from .liggghts.profile import LiggghtsProfile
+
+    return LiggghtsProfile(ranks=args.ranks)
+
+
 def cmd_shear(args):
     from dataclasses import replace
 
@@ -209,6 +219,7 @@ def cmd_shear(args):
     from .shear.setup import sample_size
     from .stats import mean_spread
 
+    profile = _profile(args)  # the binary and the ranks checked before anything is written
     if args.sample:  # a library sample's clumps, drawn for the settings (its gradation)
         _sample_gradation(args)
         settings, shape = _library_shape(args, _settings(args))
@@ -239,7 +250,7 @@ def cmd_shear(args):
             each, shape = _library_shape(args, each)
         specs.append((k, shape, series_specs(each, args.sigma_kpa, shape, source_clump_text=source)))
     results = run_groups([group for _, _, group in specs], args.output, workers=args.workers,
-                         timeout=args.timeout, progress=_progress(sum(len(g) for _, _, g in specs)),
+                         profile=profile, timeout=args.timeout, progress=_progress(sum(len(g) for _, _, g in specs)),
                          stream=sys.stderr)
     angles = []
     for (k, shape, _), tests in zip(specs, results):
@@ -287,6 +298,7 @@ def cmd_demo(args):
     from .shear.series import finish_series, run_groups, series_specs
 
     settings = _settings(args)
+    profile = _profile(args)
     out = Path(args.output)
     materials = (("daytona-beach-3d-1", "Daytona Beach sand"), ("spheres", "Rounded particles"))
     groups = {}
@@ -297,8 +309,9 @@ def cmd_demo(args):
     count = sum(len(group) for _, group in groups.values())
     print(f"odec demo: {settings.grains} grains per test in a {settings.box_length_mm} x {settings.box_width_mm} mm "
           f"box, sigma {args.sigma_kpa} kPa, {count} LIGGGHTS runs "
-          f"(clumps first, {args.workers or os.cpu_count()} at once)", flush=True)
-    results = run_groups([group for _, group in groups.values()], out, workers=args.workers, timeout=args.timeout,
+          f"(clumps first, {args.workers or max(1, (os.cpu_count() or 1) // args.ranks)} at once)", flush=True)
+    results = run_groups([group for _, group in groups.values()], out, workers=args.workers, profile=profile,
+                         timeout=args.timeout,
                          progress=_progress(count), stream=sys.stderr)
     envelopes = {}
     for (label, (shape, _)), tests in zip(groups.items(), results):

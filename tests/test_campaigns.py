@@ -343,6 +343,21 @@ def test_only_runs_just_the_named_runs_and_reproduces_them(tmp_path):
     assert b.iloc[0]["key"] == mine["key"] and b.iloc[0]["seed"] == mine["seed"]
     assert b.iloc[0]["tau_peak_kpa"] == pytest.approx(mine["tau_peak_kpa"], rel=0.01)
     assert main(["campaign", "run", str(campaign_file), "--only", "nope", "--output", str(one)]) == 1
+    # the same run on two MPI ranks: the same key, its ranks in the table (another realisation of the test)
+    two = tmp_path / "two"
+    assert main(["campaign", "run", str(campaign_file), "--output", str(two), "--ranks", "2", "--only",
+                 "spheres-3d-200kPa-a1"]) == 0
+    c = pd.read_csv(two / "results.csv")
+    assert c.iloc[0]["key"] == mine["key"] and c.iloc[0]["mpi_ranks"] == 2 and set(a["mpi_ranks"]) == {1}
+    assert c.iloc[0]["grains"] == mine["grains"] and abs(c.iloc[0]["sigma_error_pct"]) < 2
+
+
+def test_ranks_are_refused_on_slurm(tmp_path, capsys):
+    campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1)
+    assert main(["campaign", "run", str(campaign_file), "--output", str(tmp_path / "out"), "--executor", "slurm",
+                 "--ranks", "2"]) == 1
+    assert "--ranks 2: MPI runs go through the local executor" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_grains_axis_scales_the_box_at_the_same_proportions_and_shear_fraction(tmp_path):

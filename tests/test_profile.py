@@ -158,3 +158,48 @@ def _capture(errors, func, *args, **kwargs):
         func(*args, **kwargs)
     except LiggghtsRunError as error:
         errors.append(error)
+
+
+def test_parallel_script_sets_the_split_and_nothing_else():
+    from odec.liggghts.profile import parallel_script, processor_grid
+
+    text = "units si\nprocessors      1 1 1\nregion d block 0 1 0 1 0 1\n"
+    out = parallel_script(text, processor_grid(2, "y"))
+    assert out == text.replace("processors      1 1 1", "processors      1 2 1")
+    assert parallel_script(text, processor_grid(2, "x")).splitlines()[1].split() == ["processors", "2", "1", "1"]
+
+
+@pytest.mark.parametrize("text, found", [("units si\n", 0), ("processors 1 1 1\nprocessors 1 1 1\n", 2),
+                                         ("processors * * *\n", 0)])
+def test_parallel_script_needs_one_serial_processors_line(text, found):
+    from odec.errors import InputError
+    from odec.liggghts.profile import parallel_script
+
+    with pytest.raises(InputError, match=f"in.x: .*found {found}"):
+        parallel_script(text, "1 2 1", name="in.x")
+
+
+@pytest.mark.parametrize("ranks", [0, -1, 1.5, "2", True])
+def test_ranks_must_be_a_whole_number_of_cores(ranks):
+    from odec.errors import InputError
+    from odec.liggghts.profile import check_ranks
+
+    with pytest.raises(InputError, match="ranks"):
+        check_ranks(ranks, cores=2)
+    with pytest.raises(InputError, match="this machine has 2 cores"):
+        check_ranks(3, cores=2)
+
+
+def test_a_serial_script_runs_on_two_ranks(tmp_path):
+    # the one-grain script with the serial processors line a parallel run replaces
+    run_dir = _script(tmp_path, f'run 200\nprint "{SENTINEL} lost=0 atoms=${{natoms}}"\n')
+    text = (run_dir / "in.test").read_text().replace("units           si\n", "units           si\nprocessors      1 1 1\n")
+    (run_dir / "in.test").write_text(text.replace("print", "variable natoms equal atoms\nprint", 1))
+    outcome = RunFolder(run_dir).run(LiggghtsProfile(ranks=2), script="in.test")
+    assert outcome.ranks == 2 and outcome.sentinel_fields["atoms"] == "1"
+    assert "processors      1 2 1" in (run_dir / "in.test.ranks2").read_text()
+    assert outcome.steps == 200
+    import json
+
+    assert json.loads((run_dir / "run.json").read_text())["mpi_ranks"] == 2
+    assert "processors      1 1 1" in (run_dir / "in.test").read_text()  # the keyed script is left as it was

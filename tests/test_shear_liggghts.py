@@ -237,3 +237,24 @@ def test_a_worker_takes_the_next_test_while_another_process_runs_one(tmp_path):
     worker.join(600)
     assert not worker.is_alive()
     assert results[free.key].status == DONE and results[held.key].status == DONE
+
+
+def test_daytona_clumps_on_two_mpi_ranks(tmp_path):
+    # a test split across two ranks (odec shear --ranks 2): the same key, every clump whole and kept, the stress
+    # held, the ranks recorded; and the same split gives the same numbers again
+    from odec.liggghts.profile import LiggghtsProfile
+    from odec.shear.setup import run_key
+
+    shape, _ = load_shape("daytona-beach-3d-1")
+    settings = ShearSettings(sigma_kpa=150.0, seed=2, **{**TINY, "shear_displacement_mm": 0.02})
+    results = [run_shear_test(settings, shape, tmp_path / name, profile=LiggghtsProfile(ranks=2))
+               for name in ("first", "again")]
+    first = results[0]
+    assert json.loads((first.run_dir / "run.json").read_text())["mpi_ranks"] == 2
+    assert run_key(settings, shape) == RunFolder(first.run_dir).record["key"]
+    atoms = parse_dump_custom(first.run_dir / "final.dump")[-1].data
+    assert atoms["mol"].nunique() == 64 and len(atoms) == 64 * 39
+    assert atoms.groupby("mol").size().eq(39).all()
+    assert first.final.grains == 64
+    assert first.summary.sigma_mean_kpa == pytest.approx(150.0, rel=0.05)
+    pd.testing.assert_frame_equal(results[1].history, first.history)

@@ -38,14 +38,20 @@ def _stop_on_sigterm():
 
 
 def cmd_run(args):
+    from ..errors import InputError
+    from ..liggghts.profile import LiggghtsProfile
     from .runner import run_campaign
     from .slurm import run_on_slurm
 
     campaign, runs = _load(args)
+    if args.ranks > 1 and (args.executor or campaign.executor) == "slurm":
+        raise InputError(f"--ranks {args.ranks}: MPI runs go through the local executor; on SLURM each task "
+                         f"runs one serial test")
+    profile = LiggghtsProfile(ranks=args.ranks) if (args.executor or campaign.executor) == "local" else None
     _stop_on_sigterm()
     try:
         states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor, remote=run_on_slurm,
-                              recorded=_recorded(args, runs))
+                              recorded=_recorded(args, runs), profile=profile)
     except KeyboardInterrupt:
         return 130
     return _summary(campaign, states)
@@ -143,7 +149,12 @@ def add_parser(sub):
         if name == "clean":
             q.add_argument("--yes", action="store_true", help="remove the folders listed")
         if name == "run":
-            q.add_argument("--workers", type=int, help="LIGGGHTS processes at once (default: the file's, else cores)")
+            q.add_argument("--workers", type=int,
+                           help="tests at once (default: the file's, else one per core, or per RANKS cores)")
+            q.add_argument("--ranks", type=int, default=1,
+                           help="MPI processes per test (mpirun -np RANKS; default 1), for the last long tests of a "
+                                "campaign. A parallel test is another realisation of the same test: results.csv "
+                                "records its ranks (mpi_ranks)")
             q.add_argument("--executor", choices=["local", "slurm"], help="override the file's executor")
         if name == "clean":
             q.set_defaults(func=func)

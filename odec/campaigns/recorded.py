@@ -100,7 +100,9 @@ def recorded_state(run, path, row):
         raise InputError(f"recorded results {str(path)!r}, run {run.label}: {error}") from None
     seconds = row.get("liggghts_seconds")
     seconds = float(seconds) if seconds is not None and math.isfinite(float(seconds)) else None
-    return RunState(run, DONE, f"recorded in {origin}", result, seconds)
+    ranks = row.get("mpi_ranks")  # tables written before odec recorded ranks ran every test serially
+    ranks = int(float(ranks)) if ranks is not None and math.isfinite(float(ranks)) else 1
+    return RunState(run, DONE, f"recorded in {origin}", result, seconds, ranks)
 
 
 def with_recorded(states, recorded):

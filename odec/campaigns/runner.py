@@ -108,6 +108,7 @@ def results_table(states):
         row = {k: v for k, v in state.run.describe().items() if k in RESULT_COLUMNS}
         row.update({k: v for k, v in state.result.row().items() if k not in ("run_dir", "sigma_kpa")})
         row["liggghts_seconds"] = state.liggghts_seconds
+        row["mpi_ranks"] = state.mpi_ranks  # LIGGGHTS processes the run took (odec campaign run --ranks)
         # a run taken from an earlier results table (odec.campaigns.recorded) says which
         row["recorded_from"] = state.result.recorded_from or ""
         rows.append(row)

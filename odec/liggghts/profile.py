@@ -8,6 +8,7 @@ by its folder (`odec.shear.folder.RunFolder`), from the outcome or the error the
 
 import inspect
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -17,7 +18,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import LiggghtsNotFoundError, LiggghtsRunError
+from ..errors import InputError, LiggghtsNotFoundError, LiggghtsRunError
 from .markers import CONSOLIDATING, SENTINEL, STAGE, THERMO_ROW, fields_of, parse_screen  # noqa: F401 (SENTINEL)
 
 INSTALL_HINT = (
@@ -98,7 +99,7 @@ class RunProgress:
 @dataclass
 class RunOutcome:
     """What a finished, successful run left: its directory, elapsed seconds, the sentinel line's fields, the
-    last step, and the binary that ran it."""
+    last step, the binary that ran it and its number of MPI ranks."""
 
     run_dir: Path
     seconds: float
@@ -106,19 +107,38 @@ class RunOutcome:
     steps: int
     liggghts_version: str = ""
     liggghts_binary: str = ""
+    ranks: int = 1
 
 
 class LiggghtsProfile:
-    """How to run LIGGGHTS here: which binary and how to launch it.
+    """How to run LIGGGHTS here: which binary and how to launch it, serially or as ``ranks`` MPI processes.
 
     Parameters
     ----------
     binary : str or path, optional
         The binary; default ``$ODEC_LIGGGHTS``, else ``liggghts`` on PATH.
+    ranks : int, optional
+        MPI processes per run (``mpirun -np ranks``; 1, the default, runs the binary alone). The domain is split
+        along one axis (`processor_grid`). A run's trajectory depends on how the domain is split, so the same
+        test run with another number of ranks is another realisation of it (docs/performance.md).
+
+    Raises
+    ------
+    LiggghtsNotFoundError
+        When the binary, or ``mpirun`` for more than one rank, is missing.
+    InputError
+        When ``ranks`` is not a whole number from 1 to the machine's cores.
     """
 
-    def __init__(self, binary=None):
+    def __init__(self, binary=None, *, ranks=1):
         self.binary = self._find(binary)
+        self.ranks = check_ranks(ranks)
+        self.mpirun = None
+        if self.ranks > 1:
+            self.mpirun = shutil.which("mpirun")
+            if self.mpirun is None:
+                raise LiggghtsNotFoundError(f"{self.ranks} ranks need mpirun, which is not on PATH (Debian's "
+                                            f"liggghts package brings it: apt-get install -y liggghts)")
         self._version = None
 
     @staticmethod
@@ -156,10 +176,12 @@ class LiggghtsProfile:
             self._version = lines[0].strip()
         return self._version
 
-    def run(self, run_dir, script="in.liggghts", *, total_steps=None, timeout=None, progress=None):
+    def run(self, run_dir, script="in.liggghts", *, total_steps=None, timeout=None, progress=None, split_axis="y"):
         """Run ``script`` inside ``run_dir`` and judge the outcome (`judge_run`).
 
-        Writes ``log.liggghts`` (LIGGGHTS' log) and ``screen.txt`` (everything the binary printed), nothing else.
+        Writes ``log.liggghts`` (LIGGGHTS' log) and ``screen.txt`` (everything the binary printed), nothing else;
+        with more than one rank also ``<script>.ranksN``, the script with its ``processors 1 1 1`` line set for
+        N ranks (`write_parallel_script`).
 
         Parameters
         ----------
@@ -173,6 +195,8 @@ class LiggghtsProfile:
         progress : callable, optional
             ``progress(steps_done, total_steps, state)``, called as thermo rows and stage lines arrive, with ``state``
             a `RunProgress`.
+        split_axis : {"x", "y", "z"}, optional
+            The axis the domain is split along when there is more than one rank.
 
         Returns
         -------
@@ -187,6 +211,9 @@ class LiggghtsProfile:
         run_dir = Path(run_dir)
         version = self.version()
         env = liggghts_environment()
+        if self.ranks > 1:
+            script = write_parallel_script(run_dir, script, processor_grid(self.ranks, split_axis))
+            env.update(mpirun_environment())
         started = time.monotonic()
         screen_path = run_dir / "screen.txt"
         last_step = 0
@@ -194,6 +221,8 @@ class LiggghtsProfile:
         with open(screen_path, "w", buffering=1) as screen:
             # stdbuf makes the binary's stdout line-buffered so progress and late errors are captured.
             command = [self.binary, "-in", script, "-log", "log.liggghts", "-echo", "none"]
+            if self.ranks > 1:
+                command = [self.mpirun, "-np", str(self.ranks), "--bind-to", "none"] + command
             if shutil.which("stdbuf"):
                 command = ["stdbuf", "-oL", "-eL"] + command
             if shutil.which("setpriv"):
@@ -252,7 +281,144 @@ class LiggghtsProfile:
                 raise interrupt from error
             raise
         return RunOutcome(run_dir=run_dir, seconds=seconds, sentinel_fields=outcome, steps=last_step,
-                          liggghts_version=version, liggghts_binary=self.binary)
+                          liggghts_version=version, liggghts_binary=self.binary, ranks=self.ranks)
+
+
+SERIAL_PROCESSORS = re.compile(r"^processors\s+1\s+1\s+1\s*(#.*)?$", re.MULTILINE)
+
+
+def check_ranks(ranks, *, cores=None):
+    """``ranks`` as an int, checked: a whole number from 1 to the machine's cores.
+
+    Parameters
+    ----------
+    ranks : int
+    cores : int, optional
+        Default ``os.cpu_count()``.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    InputError
+
+    Examples
+    --------
+    >>> check_ranks(2, cores=2)
+    2
+    >>> check_ranks(3, cores=2)
+    Traceback (most recent call last):
+    ...
+    odec.errors.InputError: ranks: 3 MPI processes per run, but this machine has 2 cores
+    """
+    cores = cores or os.cpu_count() or 1
+    if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
+        raise InputError(f"ranks: MPI processes per run must be a whole number of at least 1, got {ranks!r}")
+    if ranks > cores:
+        raise InputError(f"ranks: {ranks} MPI processes per run, but this machine has {cores} cores")
+    return ranks
+
+
+def processor_grid(ranks, split_axis="y"):
+    """LIGGGHTS' ``processors`` grid that splits the domain into ``ranks`` slabs along one axis.
+
+    A shear box is best split across the shear (``y`` in 3D): every slab then holds the same share of grains
+    throughout the test. A quasi-2D layer, whose grains all sit in the plane y = 0, is split along ``x``.
+
+    Parameters
+    ----------
+    ranks : int
+    split_axis : {"x", "y", "z"}
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> processor_grid(2), processor_grid(2, "x")
+    ('1 2 1', '2 1 1')
+    """
+    if split_axis not in ("x", "y", "z"):
+        raise InputError(f"split_axis must be 'x', 'y' or 'z', got {split_axis!r}")
+    return " ".join(str(ranks) if axis == split_axis else "1" for axis in "xyz")
+
+
+def parallel_script(text, grid, *, name="script"):
+    r"""A serial script's text with its one ``processors 1 1 1`` line replaced by ``processors <grid>``.
+
+    The serial line is what a run's key hashes (`odec.shear.setup.run_key`), so the number of ranks, a choice of
+    how to run the test, leaves the key unchanged.
+
+    Parameters
+    ----------
+    text : str
+    grid : str
+        E.g. ``"1 2 1"`` (`processor_grid`).
+    name : str, optional
+        The script's name, for the error.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        When the script has no such line, or more than one.
+
+    Examples
+    --------
+    >>> parallel_script("units si\nprocessors      1 1 1\nrun 0\n", "1 2 1")
+    'units si\nprocessors      1 2 1\nrun 0\n'
+    """
+    found = SERIAL_PROCESSORS.findall(text)
+    if len(found) != 1:
+        raise InputError(f"{name}: running on several MPI ranks needs exactly one 'processors 1 1 1' line to set "
+                         f"the domain's split, found {len(found)}")
+    return SERIAL_PROCESSORS.sub(lambda m: re.sub(r"1\s+1\s+1", grid, m.group(0), count=1), text)
+
+
+def write_parallel_script(run_dir, script, grid):
+    """Write ``<script>.ranksN`` beside ``script``: the script for ``grid`` (`parallel_script`).
+
+    Parameters
+    ----------
+    run_dir : path
+    script : str
+        The serial script's name in ``run_dir``.
+    grid : str
+        E.g. ``"1 2 1"`` (N is the product of its numbers).
+
+    Returns
+    -------
+    str
+        The new script's name.
+    """
+    run_dir = Path(run_dir)
+    ranks = 1
+    for value in grid.split():
+        ranks *= int(value)
+    name = f"{script}.ranks{ranks}"
+    text = parallel_script((run_dir / script).read_text(), grid, name=str(run_dir / script))
+    (run_dir / name).write_text(text)
+    return name
+
+
+def mpirun_environment():
+    """What Open MPI's ``mpirun`` needs here: permission to run as root (containers, CI) and no single-copy
+    shared-memory mechanism (it needs ptrace, which containers forbid).
+
+    Returns
+    -------
+    dict of str to str
+    """
+    env = {"OMPI_MCA_btl_vader_single_copy_mechanism": "none"}
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    return env
 
 
 def _accepts_state(callback):

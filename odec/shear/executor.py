@@ -72,7 +72,8 @@ def check_run(run, run_dir, *, lock_held=False):
             result = folder.read(run.shape)
         except (LiggghtsRunError, ParseError, InputError, OSError, KeyError, ValueError) as error:
             return RunState(run, FAILED, f"outputs do not check out: {error}")
-        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"))
+        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"),
+                        mpi_ranks=int(record.get("mpi_ranks", 1)))
     if status in ("failed", "interrupted"):
         return RunState(run, status, record.get("failure") or status)
     if not lock_held:
@@ -140,7 +141,9 @@ def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
             return RunState(run, status, error.reason)
         folder = RunFolder(run_dir)
         folder.update(campaign_label=run.label, attempt=uuid.uuid4().hex, finished_at=time.time())
-        return RunState(run, DONE, result=result, liggghts_seconds=folder.record.get("seconds"))
+        record = folder.record
+        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"),
+                        mpi_ranks=int(record.get("mpi_ranks", 1)))
 
 
 def estimated_cost(run):
@@ -182,7 +185,7 @@ def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=N
     runs : list of RunSpec or PlannedRun
     base : path
     workers : int, optional
-        LIGGGHTS processes at once (default: one per core).
+        Tests at once (default: one per core, or one per ``profile.ranks`` cores).
     profile : LiggghtsProfile, optional
     timeout : float, optional
         Seconds per test.
@@ -217,7 +220,8 @@ def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=N
 
 
 def _run_local(todo, base, *, workers, profile, timeout, board, stream, name):
-    workers = workers or os.cpu_count() or 1
+    # by default the cores are shared out: one test per core, or per `ranks` cores for a parallel profile
+    workers = workers or max(1, (os.cpu_count() or 1) // getattr(profile, "ranks", 1))
     stop = threading.Event()
 
     def one(run, again):

@@ -260,11 +260,17 @@ class RunFolder:
         LiggghtsRunError
             When the run fails, times out or is interrupted (KeyboardInterrupt is raised again as it is).
         """
-        if total_steps is None and (self.path / "parameters.json").exists():
-            total_steps = self.planned_steps()
-        self.update(status="running", liggghts_version=profile.version(), liggghts_binary=profile.binary)
+        split_axis = "y"  # across the shear: every slab keeps its share of grains (odec.liggghts.profile)
+        if (self.path / "parameters.json").exists():
+            total_steps = self.planned_steps() if total_steps is None else total_steps
+            if self.parameters["settings"].get("dimension", 3) == 2:
+                split_axis = "x"  # a quasi-2D layer's grains all sit in the plane y = 0
+        ranks = getattr(profile, "ranks", 1)
+        self.update(status="running", liggghts_version=profile.version(), liggghts_binary=profile.binary,
+                    mpi_ranks=ranks)
         try:
-            outcome = profile.run(self.path, script, total_steps=total_steps, timeout=timeout, progress=progress)
+            outcome = profile.run(self.path, script, total_steps=total_steps, timeout=timeout, progress=progress,
+                                  split_axis=split_axis)
         except LiggghtsRunError as error:
             self._record_failure(error)
             raise

@@ -9,10 +9,11 @@ DONE, FAILED, INTERRUPTED, RUNNING, PENDING, BUSY = "done", "failed", "interrupt
 @dataclass
 class RunState:
     """One run's state: ``status`` done / failed / interrupted / running (its lock held elsewhere) / pending / busy,
-    why, and its `ShearTestResult` and LIGGGHTS seconds when done."""
+    why, and its `ShearTestResult`, LIGGGHTS seconds and MPI ranks when done."""
 
     run: object  # PlannedRun
     status: str
     reason: str = ""
     result: object = None
     liggghts_seconds: float | None = None
+    mpi_ranks: int = 1
