@@ -40,7 +40,7 @@ def test_clumps_lists_and_exports(tmp_path, capsys):
     (["--friction", "nan"], "friction"),
     (["--grains", "0"], "grains"),
     (["--grains", "100000"], "taller than the box is wide"),
-    (["--ranks", "0"], "MPI processes per run must be a whole number"),
+    (["--ranks", "0"], "ranks (MPI processes per run) must be >= 1"),
     (["--ranks", "4096"], "4096 MPI processes per run, but this machine has"),
 ])
 def test_bad_shear_values_refused_before_liggghts(tmp_path, capsys, args, message):

@@ -179,7 +179,7 @@ def test_parallel_script_needs_one_serial_processors_line(text, found):
         parallel_script(text, "1 2 1", name="in.x")
 
 
-@pytest.mark.parametrize("ranks", [0, -1, 1.5, "2", True])
+@pytest.mark.parametrize("ranks", [0, -1, 1.5, "two", True])
 def test_ranks_must_be_a_whole_number_of_cores(ranks):
     from odec.errors import InputError
     from odec.liggghts.profile import check_ranks

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError, LiggghtsNotFoundError, LiggghtsRunError
+from ..validation import positive_integer
 from .markers import CONSOLIDATING, SENTINEL, STAGE, THERMO_ROW, fields_of, parse_screen  # noqa: F401 (SENTINEL)
 
 INSTALL_HINT = (
@@ -293,6 +294,7 @@ def check_ranks(ranks, *, cores=None):
     Parameters
     ----------
     ranks : int
+        A whole number (`odec.validation.positive_integer`).
     cores : int, optional
         Default ``os.cpu_count()``.
 
@@ -314,8 +316,7 @@ def check_ranks(ranks, *, cores=None):
     odec.errors.InputError: ranks: 3 MPI processes per run, but this machine has 2 cores
     """
     cores = cores or os.cpu_count() or 1
-    if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
-        raise InputError(f"ranks: MPI processes per run must be a whole number of at least 1, got {ranks!r}")
+    ranks = positive_integer("ranks (MPI processes per run)", ranks)
     if ranks > cores:
         raise InputError(f"ranks: {ranks} MPI processes per run, but this machine has {cores} cores")
     return ranks
