@@ -295,6 +295,7 @@ def cmd_demo(args):
     """The README's main job: spheres against the Daytona Beach clump of table 7.8, beside table 7.3."""
     from .atomic import write_json_atomic
     from .shear.run import load_shape
+    from .shear.executor import default_workers
     from .shear.series import finish_series, run_groups, series_specs
 
     settings = _settings(args)
@@ -309,7 +310,7 @@ def cmd_demo(args):
     count = sum(len(group) for _, group in groups.values())
     print(f"odec demo: {settings.grains} grains per test in a {settings.box_length_mm} x {settings.box_width_mm} mm "
           f"box, sigma {args.sigma_kpa} kPa, {count} LIGGGHTS runs "
-          f"(clumps first, {args.workers or max(1, (os.cpu_count() or 1) // args.ranks)} at once)", flush=True)
+          f"(clumps first, {args.workers or default_workers(profile)} at once)", flush=True)
     results = run_groups([group for _, group in groups.values()], out, workers=args.workers, profile=profile,
                          timeout=args.timeout,
                          progress=_progress(count), stream=sys.stderr)

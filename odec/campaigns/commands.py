@@ -44,10 +44,11 @@ def cmd_run(args):
     from .slurm import run_on_slurm
 
     campaign, runs = _load(args)
-    if args.ranks > 1 and (args.executor or campaign.executor) == "slurm":
+    executor = args.executor or campaign.executor
+    if args.ranks > 1 and executor == "slurm":
         raise InputError(f"--ranks {args.ranks}: MPI runs go through the local executor; on SLURM each task "
                          f"runs one serial test")
-    profile = LiggghtsProfile(ranks=args.ranks) if (args.executor or campaign.executor) == "local" else None
+    profile = LiggghtsProfile(ranks=args.ranks) if executor == "local" else None
     _stop_on_sigterm()
     try:
         states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor, remote=run_on_slurm,

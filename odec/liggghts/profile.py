@@ -213,7 +213,7 @@ class LiggghtsProfile:
         version = self.version()
         env = liggghts_environment()
         if self.ranks > 1:
-            script = write_parallel_script(run_dir, script, processor_grid(self.ranks, split_axis))
+            script = write_parallel_script(run_dir, script, self.ranks, split_axis)
             env.update(mpirun_environment())
         started = time.monotonic()
         screen_path = run_dir / "screen.txt"
@@ -382,16 +382,17 @@ def parallel_script(text, grid, *, name="script"):
     return SERIAL_PROCESSORS.sub(lambda m: re.sub(r"1\s+1\s+1", grid, m.group(0), count=1), text)
 
 
-def write_parallel_script(run_dir, script, grid):
-    """Write ``<script>.ranksN`` beside ``script``: the script for ``grid`` (`parallel_script`).
+def write_parallel_script(run_dir, script, ranks, split_axis="y"):
+    """Write ``<script>.ranksN`` beside ``script``: the script split into ``ranks`` slabs along ``split_axis``
+    (`processor_grid`, `parallel_script`).
 
     Parameters
     ----------
     run_dir : path
     script : str
         The serial script's name in ``run_dir``.
-    grid : str
-        E.g. ``"1 2 1"`` (N is the product of its numbers).
+    ranks : int
+    split_axis : {"x", "y", "z"}, optional
 
     Returns
     -------
@@ -399,11 +400,9 @@ def write_parallel_script(run_dir, script, grid):
         The new script's name.
     """
     run_dir = Path(run_dir)
-    ranks = 1
-    for value in grid.split():
-        ranks *= int(value)
     name = f"{script}.ranks{ranks}"
-    text = parallel_script((run_dir / script).read_text(), grid, name=str(run_dir / script))
+    text = parallel_script((run_dir / script).read_text(), processor_grid(ranks, split_axis),
+                           name=str(run_dir / script))
     (run_dir / name).write_text(text)
     return name
 

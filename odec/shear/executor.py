@@ -72,8 +72,7 @@ def check_run(run, run_dir, *, lock_held=False):
             result = folder.read(run.shape)
         except (LiggghtsRunError, ParseError, InputError, OSError, KeyError, ValueError) as error:
             return RunState(run, FAILED, f"outputs do not check out: {error}")
-        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"),
-                        mpi_ranks=int(record.get("mpi_ranks", 1)))
+        return _done(run, result, record)
     if status in ("failed", "interrupted"):
         return RunState(run, status, record.get("failure") or status)
     if not lock_held:
@@ -141,9 +140,28 @@ def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
             return RunState(run, status, error.reason)
         folder = RunFolder(run_dir)
         folder.update(campaign_label=run.label, attempt=uuid.uuid4().hex, finished_at=time.time())
-        record = folder.record
-        return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"),
-                        mpi_ranks=int(record.get("mpi_ranks", 1)))
+        return _done(run, result, folder.record)
+
+
+def _done(run, result, record):
+    """The done state of a run read from its folder, with the LIGGGHTS seconds and MPI ranks its ``run.json``
+    records (1 for folders written before odec recorded ranks)."""
+    return RunState(run, DONE, result=result, liggghts_seconds=record.get("seconds"),
+                    mpi_ranks=int(record.get("mpi_ranks", 1)))
+
+
+def default_workers(profile=None):
+    """Tests at once when none is asked for: one per core, or one per ``profile.ranks`` cores (at least 1).
+
+    Parameters
+    ----------
+    profile : LiggghtsProfile, optional
+
+    Returns
+    -------
+    int
+    """
+    return max(1, (os.cpu_count() or 1) // getattr(profile, "ranks", 1))
 
 
 def estimated_cost(run):
@@ -220,8 +238,7 @@ def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=N
 
 
 def _run_local(todo, base, *, workers, profile, timeout, board, stream, name):
-    # by default the cores are shared out: one test per core, or per `ranks` cores for a parallel profile
-    workers = workers or max(1, (os.cpu_count() or 1) // getattr(profile, "ranks", 1))
+    workers = workers or default_workers(profile)
     stop = threading.Event()
 
     def one(run, again):
