@@ -96,5 +96,14 @@ def test_bad_recorded_tables_are_refused_naming_the_file(study, tmp_path):
     recorded = read_recorded([_table(tmp_path, [broken], "broken.csv")], runs)
     with pytest.raises(InputError, match="broken.csv.*tau_peak_kpa.*not finite"):
         with_recorded(survey(campaign, runs), recorded)
+    hostile = dict(first, mpi_ranks="2; rm -rf /")
+    recorded = read_recorded([_table(tmp_path, [hostile], "hostile.csv")], runs)
+    with pytest.raises(InputError, match="hostile.csv.*mpi_ranks.*is not a number"):
+        with_recorded(survey(campaign, runs), recorded)
+    # optional columns left empty read as unknown seconds and one rank, as in tables older than them
+    bare = dict(first, liggghts_seconds=math.nan, mpi_ranks=math.nan)
+    states = with_recorded(survey(campaign, runs), read_recorded([_table(tmp_path, [bare], "bare.csv")], runs))
+    taken = [s for s in states if s.status == DONE]
+    assert len(taken) == 1 and taken[0].liggghts_seconds is None and taken[0].mpi_ranks == 1
     # rows of other campaigns' runs are ignored, not taken
     assert read_recorded([_table(tmp_path, [dict(first, key="0123456789ab")], "foreign.csv")], runs) == {}

@@ -98,11 +98,19 @@ def recorded_state(run, path, row):
         result = ShearTestResult.from_row(row, origin)
     except ParseError as error:
         raise InputError(f"recorded results {str(path)!r}, run {run.label}: {error}") from None
-    seconds = row.get("liggghts_seconds")
-    seconds = float(seconds) if seconds is not None and math.isfinite(float(seconds)) else None
-    ranks = row.get("mpi_ranks")  # tables written before odec recorded ranks ran every test serially
-    ranks = int(float(ranks)) if ranks is not None and math.isfinite(float(ranks)) else 1
-    return RunState(run, DONE, f"recorded in {origin}", result, seconds, ranks)
+    seconds = _optional_number(row, "liggghts_seconds", run, path)
+    ranks = _optional_number(row, "mpi_ranks", run, path)  # tables written before odec recorded ranks ran serially
+    return RunState(run, DONE, f"recorded in {origin}", result, seconds, 1 if ranks is None else int(ranks))
+
+
+def _optional_number(row, column, run, path):
+    """A recorded row's optional number: a float, or None when the column is missing or empty (NaN)."""
+    value = row.get(column)
+    try:
+        value = None if value is None else float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"recorded results {str(path)!r}, run {run.label}: {column} {value!r} is not a number") from None
+    return value if value is not None and math.isfinite(value) else None
 
 
 def with_recorded(states, recorded):
