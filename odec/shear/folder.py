@@ -263,7 +263,7 @@ class RunFolder:
         split_axis = "y"  # across the shear: every slab keeps its share of grains (odec.liggghts.profile)
         if (self.path / "parameters.json").exists():
             total_steps = self.planned_steps() if total_steps is None else total_steps
-            if self.parameters["settings"].get("dimension", 3) == 2:
+            if self.quasi_2d:
                 split_axis = "x"  # a quasi-2D layer's grains all sit in the plane y = 0
         ranks = getattr(profile, "ranks", 1)
         self.update(status="running", liggghts_version=profile.version(), liggghts_binary=profile.binary,
@@ -307,6 +307,11 @@ class RunFolder:
                 raise InputError(f"{self.path}: not a shear-test folder (no parameters.json)")
             self._parameters = json.loads(path.read_text())
         return self._parameters
+
+    @property
+    def quasi_2d(self):
+        """True for a quasi-2D layer (discs in one plane), from ``parameters.json``."""
+        return self.parameters["settings"].get("dimension", 3) == 2
 
     def planned_steps(self):
         """Steps the script is expected to run: settle, about 2000 for approach and consolidation, and shear.
@@ -423,7 +428,7 @@ class RunFolder:
         history = analysis.shear_history(raw, length_m=L, width_m=W, area_shrinks=v.get("area_shrink", 1) == 1)
         summary = analysis.strength_summary(history)
         states, frames = [], []
-        two_d = params["settings"].get("dimension", 3) == 2
+        two_d = self.quasi_2d
         for atoms_file, pairs_file, z_platen, disp in (
             ("consolidated.dump", "consolidated_pairs.dump", raw["zplaten_m"].iloc[0], 0.0),
             ("final.dump", "final_pairs.dump", raw["zplaten_m"].iloc[-1], raw["disp_m"].iloc[-1]),
