@@ -7,7 +7,8 @@ Each table has one row per sample size: the box (3D: its length; quasi-2D: the l
 (2D: length) and height per longest largest grain, phi peak as mean and Student-t 95 % interval over the
 assemblies ("≥" when some maximum was still rising), the angle of each assembly, the tests done of those planned and
 how many were rejected, the peaks not reached, the mean consolidated void ratio and the mean LIGGGHTS time per test.
-A size whose grid is not complete says so instead of printing an angle. The prose around the tables is not touched.
+A size whose grid is not complete says so instead of printing an angle, and one not run yet says that. The prose
+around the tables is not touched.
 """
 
 import math
@@ -24,7 +25,7 @@ from odec.campaigns.spec import load_campaign  # noqa: E402
 from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
 
 STUDIES = {"spheres-3d": "workflows/size/spheres-3d.toml", "daytona-3d": "workflows/size/daytona-3d.toml",
-           "discs-2d": "workflows/size/discs-2d.toml"}
+           "discs-2d": "workflows/size/discs-2d.toml", "daytona-3d-default": "workflows/size/daytona-3d-default.toml"}
 PAGE = REPO / "docs" / "validation" / "rev" / "README.md"
 
 
@@ -55,6 +56,10 @@ def size_table(name, workflow):
             per = (f"{row.per_assembly_phi_peak_deg} (from {stresses} kPa only)"
                    if isinstance(row.per_assembly_phi_peak_deg, str) else "")
             phi = "incomplete: not compared"
+        if done.empty:  # a planned size not run yet
+            lines.append(f"| {row.grains} | {lengths[row.grains]:.2f} | {row.width_per_largest_grain:.1f} / "
+                         f"{row.height_per_largest_grain:.1f} | not run | | 0 of {row.tests_planned} | | | |")
+            continue
         seconds = done["liggghts_seconds"].mean()
         lines.append(f"| {row.grains} | {lengths[row.grains]:.2f} | {row.width_per_largest_grain:.1f} / "
                      f"{row.height_per_largest_grain:.1f} | {phi} | {per} | {len(done)} of {row.tests_planned} "

@@ -239,17 +239,23 @@ def _stem(campaign, material, dimension, grains):
 @plain_text
 def _size_plot(campaign, table, out):
     """phi peak (mean and 95 % interval over assemblies, from `angle_table`'s ``table``) against the number
-    of grains, per material and dimension."""
+    of grains, per material and dimension; a size whose grid is not complete is a hollow marker, without its
+    interval and not joined to the others."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for n, ((material, dimension), rows) in enumerate(table.groupby(["material", "dimension"], sort=True)):
         rows = rows[np.isfinite(rows["phi_peak_mean_deg"])].sort_values("grains")
-        if rows.empty:
-            continue
-        ci = np.nan_to_num(rows["phi_peak_ci95_deg"].to_numpy(), nan=0.0)
-        ax.errorbar(rows["grains"], rows["phi_peak_mean_deg"], yerr=ci, marker="o" if dimension == 3 else "s",
-                    capsize=3, color=f"C{n % 10}", label=f"{material} {dimension}D")
+        marker, color = ("o" if dimension == 3 else "s"), f"C{n % 10}"
+        complete = rows[rows["tests"] >= rows["tests_planned"]]
+        partial = rows[rows["tests"] < rows["tests_planned"]]
+        if not complete.empty:
+            ci = np.nan_to_num(complete["phi_peak_ci95_deg"].to_numpy(), nan=0.0)
+            ax.errorbar(complete["grains"], complete["phi_peak_mean_deg"], yerr=ci, marker=marker, capsize=3,
+                        color=color, label=f"{material} {dimension}D")
+        if not partial.empty:
+            ax.plot(partial["grains"], partial["phi_peak_mean_deg"], marker=marker, linestyle="none",
+                    markerfacecolor="none", color=color, label=f"{material} {dimension}D, grid not complete")
     ax.set(xscale="log", xlabel="grains per sample", ylabel="φ peak (°), mean ± 95 % interval",
            title="friction angle against sample size")
     ax.set_xticks(list(campaign.grain_counts), [str(n) for n in campaign.grain_counts])
@@ -304,7 +310,8 @@ def convergence_notes(campaign, table):
                          f"D3080's {ASTM_D3080_WIDTH_RATIO:g} and {ASTM_D3080_THICKNESS_RATIO:g}; a sample this small "
                          "can bias the angle (odec's sample-size study, docs/validation/rev/, finds the angle "
                          "falling as the sample grows: spheres by 3.5 degrees from 200 to 3200 grains, Daytona "
-                         "clumps by about 5 from 800 to 1600)")
+                         "clumps by about 5 from 800 to 1600 under the dissertation protocol; under the default "
+                         "one, 800 and 1600 clumps agree within 0.4)")
         if r["peaks_not_reached"]:
             notes.append(f"{group}: {r['peaks_not_reached']} of {r['tests']} tests were still rising when they "
                          "stopped, so the angle is a lower bound (≥)")
