@@ -25,7 +25,8 @@ from odec.campaigns.spec import load_campaign  # noqa: E402
 from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
 
 STUDIES = {"spheres-3d": "workflows/size/spheres-3d.toml", "daytona-3d": "workflows/size/daytona-3d.toml",
-           "discs-2d": "workflows/size/discs-2d.toml", "daytona-3d-default": "workflows/size/daytona-3d-default.toml"}
+           "discs-2d": "workflows/size/discs-2d.toml", "spheres-3d-default": "workflows/size/spheres-3d-default.toml",
+           "daytona-3d-default": "workflows/size/daytona-3d-default.toml"}
 PAGE = REPO / "docs" / "validation" / "rev" / "README.md"
 
 
