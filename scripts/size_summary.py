@@ -49,6 +49,10 @@ def size_table(name, workflow):
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in angles.itertuples():
         done = results[results["grains"] == row.grains]
+        if done.empty:  # a planned size not run yet
+            lines.append(f"| {row.grains} | {lengths[row.grains]:.2f} | {row.width_per_largest_grain:.1f} / "
+                         f"{row.height_per_largest_grain:.1f} | not run | | 0 of {row.tests_planned} | | | |")
+            continue
         complete = len(done) >= row.tests_planned
         if complete and math.isfinite(row.phi_peak_mean_deg):
             phi, per = phi_cell(row), row.per_assembly_phi_peak_deg
@@ -57,10 +61,6 @@ def size_table(name, workflow):
             per = (f"{row.per_assembly_phi_peak_deg} (from {stresses} kPa only)"
                    if isinstance(row.per_assembly_phi_peak_deg, str) else "")
             phi = "incomplete: not compared"
-        if done.empty:  # a planned size not run yet
-            lines.append(f"| {row.grains} | {lengths[row.grains]:.2f} | {row.width_per_largest_grain:.1f} / "
-                         f"{row.height_per_largest_grain:.1f} | not run | | 0 of {row.tests_planned} | | | |")
-            continue
         seconds = done["liggghts_seconds"].mean()
         lines.append(f"| {row.grains} | {lengths[row.grains]:.2f} | {row.width_per_largest_grain:.1f} / "
                      f"{row.height_per_largest_grain:.1f} | {phi} | {per} | {len(done)} of {row.tests_planned} "

@@ -357,6 +357,9 @@ def test_ranks_are_refused_on_slurm(tmp_path, capsys):
     assert main(["campaign", "run", str(campaign_file), "--output", str(tmp_path / "out"), "--executor", "slurm",
                  "--ranks", "2"]) == 1
     assert "--ranks 2: MPI runs go through the local executor" in capsys.readouterr().err
+    assert main(["campaign", "run", str(campaign_file), "--output", str(tmp_path / "out"), "--executor", "slurm",
+                 "--ranks", "0"]) == 1
+    assert "ranks (MPI processes per run) must be >= 1" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
 
 

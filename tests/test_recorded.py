@@ -100,6 +100,9 @@ def test_bad_recorded_tables_are_refused_naming_the_file(study, tmp_path):
     recorded = read_recorded([_table(tmp_path, [hostile], "hostile.csv")], runs)
     with pytest.raises(InputError, match="hostile.csv.*mpi_ranks.*is not a number"):
         with_recorded(survey(campaign, runs), recorded)
+    recorded = read_recorded([_table(tmp_path, [dict(first, mpi_ranks=2.5)], "half.csv")], runs)
+    with pytest.raises(InputError, match="half.csv.*mpi_ranks.*whole number"):
+        with_recorded(survey(campaign, runs), recorded)
     # optional columns left empty read as unknown seconds and one rank, as in tables older than them
     bare = dict(first, liggghts_seconds=math.nan, mpi_ranks=math.nan)
     states = with_recorded(survey(campaign, runs), read_recorded([_table(tmp_path, [bare], "bare.csv")], runs))

@@ -40,11 +40,13 @@ def _stop_on_sigterm():
 def cmd_run(args):
     from ..errors import InputError
     from ..liggghts.profile import LiggghtsProfile
+    from ..validation import positive_integer
     from .runner import run_campaign
     from .slurm import run_on_slurm
 
     campaign, runs = _load(args)
     executor = args.executor or campaign.executor
+    positive_integer("ranks (MPI processes per run)", args.ranks)  # on SLURM too, where no profile checks it
     if args.ranks > 1 and executor == "slurm":
         raise InputError(f"--ranks {args.ranks}: MPI runs go through the local executor; on SLURM each task "
                          f"runs one serial test")

@@ -14,6 +14,7 @@ import pandas as pd
 from ..errors import InputError, ParseError
 from ..shear.folder import ShearTestResult
 from ..shear.states import DONE, RUNNING, RunState
+from ..validation import positive_integer
 
 RECORDED_COLUMNS = ("key", "label", "sigma_kpa", "tau_peak_kpa")
 
@@ -100,7 +101,9 @@ def recorded_state(run, path, row):
         raise InputError(f"recorded results {str(path)!r}, run {run.label}: {error}") from None
     seconds = _optional_number(row, "liggghts_seconds", run, path)
     ranks = _optional_number(row, "mpi_ranks", run, path)  # tables written before odec recorded ranks ran serially
-    return RunState(run, DONE, f"recorded in {origin}", result, seconds, 1 if ranks is None else int(ranks))
+    ranks = 1 if ranks is None else positive_integer(f"recorded results {str(path)!r}, run {run.label}: mpi_ranks",
+                                                     ranks)
+    return RunState(run, DONE, f"recorded in {origin}", result, seconds, ranks)
 
 
 def _optional_number(row, column, run, path):
