@@ -23,6 +23,7 @@ from odec.campaigns.spec import load_campaign
 from odec.clumps.builtin import builtin_clump
 from odec.clumps.coverage import odec_clump
 from odec.clumps.io import format_multisphere
+from odec.clumps.mass import union_grid
 from odec.clumps.shapes import GrainShape
 from odec.shear.setup import derive
 
@@ -39,12 +40,8 @@ def union_mask(shape, voxels_across=VOXELS_ACROSS):
     size = 1.0 / voxels_across
     lo = (shape.centres - shape.radii[:, None]).min(axis=0) - 3 * size
     hi = (shape.centres + shape.radii[:, None]).max(axis=0) + 3 * size
-    axes = [np.arange(a, b, size) + size / 2 for a, b in zip(lo, hi)]
-    points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-    mask = np.zeros(points.shape[:3], dtype=bool)
-    for centre, radius in zip(shape.centres, shape.radii):
-        mask |= ((points - centre) ** 2).sum(axis=-1) <= radius * radius
-    return mask, lo + size / 2, size
+    cells = tuple(len(np.arange(a, b, size)) for a, b in zip(lo, hi))
+    return union_grid(shape.centres, shape.radii, lo, size, cells), lo + size / 2, size
 
 
 def variants(budgets=BUDGETS):

@@ -87,6 +87,54 @@ def check_spheres(centres, radii, *, name="clump"):
     return centres, radii
 
 
+def union_grid(centres, radii, low, cell, shape, *, surface_inside=True):
+    """The union of balls sampled on a regular grid: True where a cell's centre lies in some ball.
+
+    Cell ``i`` (per axis) has its centre at ``low + cell * (i + 0.5)``. Works in 2D (discs) and 3D (spheres).
+
+    Parameters
+    ----------
+    centres : (n, d) array_like
+        Ball centres (length unit L).
+    radii : (n,) array_like
+        Radii (L).
+    low : (d,) array_like
+        The grid's lower corner (L).
+    cell : float
+        Cell size (L).
+    shape : tuple of int
+        Cells per axis.
+    surface_inside : bool, optional
+        Whether a cell centre exactly on a ball's surface counts as inside.
+
+    Returns
+    -------
+    ndarray of bool
+        Of ``shape``.
+
+    Examples
+    --------
+    >>> int(union_grid([[0.0, 0.0]], [1.0], low=[-2, -2], cell=0.5, shape=(8, 8)).sum())  # 12 of 16 inner cells
+    12
+    """
+    centres = np.atleast_2d(np.asarray(centres, dtype=float))
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    low, shape = np.asarray(low, dtype=float), np.asarray(shape, dtype=int)
+    inside = np.zeros(tuple(shape), dtype=bool)
+    axes = [low[k] + cell * (np.arange(shape[k]) + 0.5) for k in range(len(shape))]
+    for c, r in zip(centres, radii):
+        lo = np.clip(np.floor((c - r - low) / cell).astype(int), 0, shape)
+        hi = np.clip(np.ceil((c + r - low) / cell).astype(int) + 1, 0, shape)
+        if np.any(hi <= lo):
+            continue  # the ball lies outside the grid
+        offsets = np.meshgrid(*[axes[k][lo[k]:hi[k]] - c[k] for k in range(len(shape))], indexing="ij",
+                              sparse=True)
+        d2 = sum(o * o for o in offsets)
+        ball = d2 <= r * r if surface_inside else d2 < r * r
+        inside[tuple(slice(a, b) for a, b in zip(lo, hi))] |= ball
+    return inside
+
+
 def union_mass_properties(centres, radii, *, cells_across=160):
     """Volume, centre and inertia tensor (unit density) of the union of spheres, each overlap counted once.
 
@@ -129,14 +177,8 @@ def union_mass_properties(centres, radii, *, cells_across=160):
                          f"{float((high - low).max()) / radii.min():.0f} times that radius; use a finer grid "
                          f"(cells_across) or a more compact clump")
     shape = np.ceil((high - low) / h).astype(int) + 1
-    inside = np.zeros(shape, dtype=bool)
     axes = [low[k] + h * (np.arange(shape[k]) + 0.5) for k in range(3)]
-    for c, r in zip(centres, radii):
-        lo = np.clip(np.floor((c - r - low) / h).astype(int), 0, shape - 1)
-        hi = np.clip(np.ceil((c + r - low) / h).astype(int) + 1, 0, shape)
-        x, y, z = (axes[k][lo[k]:hi[k]] - c[k] for k in range(3))
-        ball = x[:, None, None] ** 2 + y[None, :, None] ** 2 + z[None, None, :] ** 2 <= r * r
-        inside[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] |= ball
+    inside = union_grid(centres, radii, low, h, tuple(shape))
     idx = np.nonzero(inside)
     points = np.stack([axes[k][idx[k]] for k in range(3)], axis=1)
     cell = h ** 3

@@ -14,26 +14,16 @@ import numpy as np
 from scipy import ndimage
 
 from ..atomic import save_figure_atomic, write_text_atomic
-from .coverage import _ball_slices
 from .io import format_multisphere
-from .mass import density_scaling_properties, union_mass_properties
+from .mass import density_scaling_properties, union_grid, union_mass_properties
 from ..figures import plain_text
 
 
 def _fine_union(shape, centres, radii, factor=2):
     """The union rasterised on a grid ``factor`` times finer than the mask (cell centres at voxel sub-positions)."""
-    fine_shape = tuple(n * factor for n in shape)
-    union = np.zeros(fine_shape, dtype=bool)
-    for c, r in zip(centres, radii):
-        # fine cell j has its centre at (j + 0.5) / factor - 0.5 in voxel coordinates
-        fc = (np.asarray(c) + 0.5) * factor - 0.5
-        base = np.round(fc).astype(int)
-        rf = r * factor
-        _, inner, _ = _ball_slices(tuple(base), rf + 1, fine_shape)
-        grids = np.meshgrid(*[np.arange(s.start, s.stop) - fc[k] for k, s in enumerate(inner)], indexing="ij")
-        d2 = sum(g * g for g in grids)
-        union[inner] |= d2 < rf * rf
-    return union
+    # fine cell j has its centre at (j + 0.5) / factor - 0.5 in voxel coordinates
+    return union_grid(centres, radii, low=np.full(len(shape), -0.5), cell=1.0 / factor,
+                      shape=tuple(n * factor for n in shape), surface_inside=False)
 
 
 def clump_quality(mask, result):
