@@ -19,6 +19,7 @@ from odec.campaigns.runner import DONE, run_campaign, survey
 from odec.campaigns.spec import load_campaign
 from odec.cli import main
 from odec.errors import InputError
+from odec.shear.executor import earlier_attempts
 from odec.shear.run import prepare_run
 from odec.shear.setup import derive
 
@@ -254,6 +255,12 @@ def test_killed_liggghts_is_reported_interrupted_and_rerun(tmp_path, capsys):
     assert proc.returncode == 0, err
     (state,) = survey(campaign, plan_campaign(campaign))
     assert state.status == DONE
+    # the retry ran in a cleaned folder, but the killed attempt's reason is kept beside it
+    (earlier,) = earlier_attempts(out / "runs" / state.run.key)
+    assert earlier["status"] == "interrupted" and "signal 9" in earlier["reason"]
+    assert main(["campaign", "status", str(campaign_file), "--output", str(out)]) == 0
+    assert "after 1 failed or interrupted attempt, the last: interrupted (killed by signal 9)" in (
+        capsys.readouterr().out)
 
 
 def _read(path, link=False):

@@ -180,6 +180,11 @@ def test_only_selects_runs_by_label_or_key():
     assert select_runs(runs, None) == runs
     with pytest.raises(InputError, match="no run called 'nope'.*spheres-3d-100kPa-a1"):
         select_runs(runs, ["nope"])
+    # a pattern picks every label it matches, in plan order; one that matches nothing is refused like a name
+    assert select_runs(runs, ["spheres-3d-*kPa-a1"]) == [r for r in runs if r.label.endswith("-a1")]
+    assert select_runs(runs, ["*-a1", runs[0].label]) == [r for r in runs if r.label.endswith("-a1")]
+    with pytest.raises(InputError, match=r"no run called 'spheres-3d-\*-a9'"):
+        select_runs(runs, ["spheres-3d-*-a9"])
 
 
 def _curve(tau):

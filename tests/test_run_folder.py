@@ -110,3 +110,13 @@ def test_only_the_run_folder_writes_a_runs_record():
             if re.search(r"write_(json|text)_atomic\(.*run\.json", line):
                 writers.append(f"{path.relative_to(PACKAGE)}: {line.strip()}")
     assert not writers, writers
+
+
+def test_earlier_attempts_are_none_for_a_new_folder_or_a_torn_history(tmp_path):
+    from odec.shear.executor import EARLIER_ATTEMPTS, earlier_attempts
+
+    assert earlier_attempts(tmp_path) == []
+    (tmp_path / EARLIER_ATTEMPTS).write_text('[{"status": "failed", "reas')
+    assert earlier_attempts(tmp_path) == []  # history only: a torn file never stops the test from running
+    (tmp_path / EARLIER_ATTEMPTS).write_text('[{"status": "failed", "reason": "lost 1 particle"}]')
+    assert earlier_attempts(tmp_path) == [{"status": "failed", "reason": "lost 1 particle"}]

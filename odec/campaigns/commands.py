@@ -74,7 +74,8 @@ def _summary(campaign, states):
 
 
 def cmd_status(args):
-    from .runner import survey, write_results
+    from ..shear.executor import earlier_attempts
+    from .runner import runs_dir, survey, write_results
     from .workspace import write_workspace
 
     from .recorded import with_recorded
@@ -90,6 +91,10 @@ def cmd_status(args):
             extra = f"tau_peak {state.result.summary.tau_peak_kpa:.1f} kPa"
         elif state.reason:
             extra = state.reason
+        earlier = earlier_attempts(runs_dir(campaign) / state.run.key)
+        if earlier:
+            extra += (f" (after {len(earlier)} failed or interrupted attempt{'s' if len(earlier) > 1 else ''}, "
+                      f"the last: {earlier[-1].get('reason')})")
         print(f"{state.run.label:<40} {state.run.key}  {state.status:<11} {extra}")
     return _summary(campaign, states)
 
@@ -167,7 +172,8 @@ def add_parser(sub):
                             "another machine's folder): runs found there by key are not run again and enter the "
                             "results and the report from their rows, without curves")
         q.add_argument("--only", nargs="+", metavar="LABEL",
-                       help="just these runs, by label (e.g. daytona-3d-200kPa-a1) or key; results.csv and the "
-                            "report then cover them alone (use --output to keep them apart)")
+                       help="just these runs, by label (e.g. daytona-3d-200kPa-a1), key or label pattern "
+                            "('*-3200g-*', quoted); results.csv and the report then cover them alone (use --output "
+                            "to keep them apart)")
         q.set_defaults(func=func)
     return p

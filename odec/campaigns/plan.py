@@ -2,6 +2,7 @@
 hash of its settings and of every file LIGGGHTS reads (`odec.shear.setup.run_key`), so editing the campaign
 changes the keys of exactly the runs it changes."""
 
+import fnmatch
 from dataclasses import dataclass
 
 from ..errors import InputError
@@ -220,7 +221,8 @@ def plan_campaign(campaign):
 
 
 def select_runs(runs, only):
-    r"""The runs named in ``only`` (labels or keys), in plan order; all runs when ``only`` is empty.
+    r"""The runs named in ``only`` (labels, keys, or shell-style patterns of labels such as ``*-3200g-*``), in plan
+    order; all runs when ``only`` is empty.
 
     Parameters
     ----------
@@ -246,13 +248,19 @@ def select_runs(runs, only):
     >>> runs = plan_campaign(load_campaign(path, output=path.parent / "out"))
     >>> [run.label for run in select_runs(runs, ["rounded-3d-200kPa-a1"])]
     ['rounded-3d-200kPa-a1']
+    >>> [run.label for run in select_runs(runs, ["rounded-3d-*kPa-a1"])]
+    ['rounded-3d-100kPa-a1', 'rounded-3d-200kPa-a1']
     """
     if not only:
         return runs
-    known = {r.label for r in runs} | {r.key for r in runs}
-    unknown = [name for name in only if name not in known]
+
+    def matches(name, run):
+        if any(ch in name for ch in "*?["):  # a shell-style pattern of labels, such as daytona-3d-3200g-*
+            return fnmatch.fnmatchcase(run.label, name)
+        return name in (run.label, run.key)
+
+    unknown = [name for name in only if not any(matches(name, r) for r in runs)]
     if unknown:
         raise InputError(f"no run called {unknown[0]!r} in this campaign; its runs are: "
                          + ", ".join(r.label for r in runs))
-    wanted = set(only)
-    return [r for r in runs if r.label in wanted or r.key in wanted]
+    return [r for r in runs if any(matches(name, r) for name in only)]

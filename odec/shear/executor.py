@@ -9,6 +9,7 @@ twice, and a test whose process died holds no lock and is simply not done. A fol
 another key is never taken for this test.
 """
 
+import json
 import os
 import shutil
 import threading
@@ -18,6 +19,7 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..atomic import write_json_atomic
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
 from ..liggghts.profile import LiggghtsProfile, interrupt_all_runs
 from .folder import RunFolder
@@ -25,6 +27,8 @@ from .locks import run_lock
 from .run import run_shear_test
 from .setup import derive
 from .states import BUSY, DONE, FAILED, INTERRUPTED, PENDING, RUNNING, RunState
+
+EARLIER_ATTEMPTS = "earlier_attempts.json"  # beside run.json: why earlier attempts of the test failed
 
 
 @dataclass(frozen=True)
@@ -103,8 +107,9 @@ def survey(runs, base):
 def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
     """Run one test unless it is done or running elsewhere.
 
-    A previous attempt's files are removed first; the test's LIGGGHTS outputs and results are written in place
-    (``run.json`` and ``history.csv`` atomically).
+    A previous attempt's files are removed first, but a failed or interrupted one leaves its reason in
+    ``earlier_attempts.json`` (kept across retries, oldest first); the test's LIGGGHTS outputs and results are written
+    in place (``run.json`` and ``history.csv`` atomically).
 
     Parameters
     ----------
@@ -129,9 +134,14 @@ def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
         state = check_run(run, run_dir, lock_held=True)
         if state.status == DONE:
             return state
+        earlier = earlier_attempts(run_dir)
+        if state.status in (FAILED, INTERRUPTED):
+            earlier.append(_attempt_entry(run_dir, state))
         for child in run_dir.iterdir():
-            if child.name != ".lock":
+            if child.name not in (".lock", EARLIER_ATTEMPTS):
                 shutil.rmtree(child) if child.is_dir() else child.unlink()
+        if earlier:
+            write_json_atomic(run_dir / EARLIER_ATTEMPTS, earlier)
         try:
             result = run_shear_test(run.settings, run.shape, run_dir, profile=profile, timeout=timeout,
                                     progress=progress, source_clump_text=run.source_clump_text)
@@ -141,6 +151,41 @@ def execute_run(run, run_dir, *, profile=None, timeout=None, progress=None):
         folder = RunFolder(run_dir)
         folder.update(campaign_label=run.label, attempt=uuid.uuid4().hex, finished_at=time.time())
         return _done(run, result, folder.record)
+
+
+def earlier_attempts(run_dir):
+    """The failed or interrupted attempts of a test before its current one, oldest first (``[]`` when none).
+
+    Each is a dict with its ``status``, ``reason``, the ``last_step`` and LIGGGHTS ``seconds`` it reached, and
+    ``ended_at`` (seconds since the epoch, the time its ``run.json`` was last written).
+
+    Parameters
+    ----------
+    run_dir : path
+
+    Returns
+    -------
+    list of dict
+    """
+    path = Path(run_dir) / EARLIER_ATTEMPTS
+    if not path.exists():
+        return []
+    try:
+        attempts = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return []  # a torn file is history only: never a reason not to run the test
+    return attempts if isinstance(attempts, list) else []
+
+
+def _attempt_entry(run_dir, state):
+    record_path = Path(run_dir) / "run.json"
+    try:
+        record = json.loads(record_path.read_text())
+        ended_at = record_path.stat().st_mtime
+    except (OSError, ValueError):
+        record, ended_at = {}, None
+    return {"status": state.status, "reason": state.reason, "last_step": record.get("last_step"),
+            "seconds": record.get("seconds"), "ended_at": ended_at}
 
 
 def _done(run, result, record):
