@@ -5,14 +5,16 @@ what the friction angle becomes when the peak is read in other ways.
 
 For every complete test in FOLDER/runs/ (its ``history.csv``), over the second half of the shear path: the standard
 deviation of the shear stress over its mean, and the curve's maximum over that mean. A maximum far above the level
-the curve fluctuates about is a maximum of the fluctuations, and grows with the length of the record. One line per
-material and dimension (mean and range over its tests).
+the curve fluctuates about is a maximum of the fluctuations, and grows with the length of the record; the maximum
+over the first half of the path, as a share of the whole path's, says how much it grew. One line per material and
+dimension (mean and range over its tests).
 
 Then the friction angle (mean over assemblies of the envelope through the origin, ± the 95 % interval, as the
 campaign report) from four readings of each curve: its maximum (the report's φ peak); the maximum of the curve
 averaged over a sliding window of SMOOTHING_MM of shear displacement; the maximum of every second row only (the
-history recorded half as often); the mean over the second half of the path (the plateau). Needs the campaign's run
-folders (they are not committed).
+history recorded half as often); the mean over the second half of the path (the plateau). The angles, like the
+report's, leave out the tests the campaign's ``results.csv`` marks as not accepted. Needs the campaign's run folders
+(they are not committed).
 """
 
 import json
@@ -56,11 +58,18 @@ def curve_statistics(folder):
         history = pd.read_csv(run_dir / "history.csv")
         x, tau = history["shear_displacement_mm"], history["shear_stress_kpa"]
         tail = tau[x >= 0.5 * x.max()]
-        rows.append({"material": point["material"], "dimension": point["dimension"],
+        rows.append({"key": run_dir.name, "material": point["material"], "dimension": point["dimension"],
                      "assembly": point["assembly"], "sigma_kpa": point["settings"]["sigma_kpa"],
                      "cv": tail.std() / tail.mean(), "max_over_mean": tau.max() / tail.mean(),
-                     **readings(history)})
-    return pd.DataFrame(rows)
+                     "first_half_max": tau[x <= 0.5 * x.max()].max() / tau.max(), **readings(history)})
+    table = pd.DataFrame(rows)
+    results = Path(folder) / "results.csv"
+    if not table.empty and results.exists():  # the report's envelopes leave rejected tests out: so do the angles
+        accepted = pd.read_csv(results, dtype={"key": str}).set_index("key")["accepted"]
+        table["accepted"] = table["key"].map(accepted).fillna(True).astype(bool)
+    elif not table.empty:
+        table["accepted"] = True
+    return table
 
 
 def angle_of(group, reading):
@@ -84,9 +93,14 @@ def main(folders):
         for (material, dimension), group in table.groupby(["material", "dimension"]):
             print(f"{folder}: {material} {dimension}D, {len(group)} tests: std / mean {group.cv.mean():.2f} "
                   f"({group.cv.min():.2f}-{group.cv.max():.2f}), max / mean {group.max_over_mean.mean():.2f} "
-                  f"({group.max_over_mean.min():.2f}-{group.max_over_mean.max():.2f})")
+                  f"({group.max_over_mean.min():.2f}-{group.max_over_mean.max():.2f}), maximum of the first half "
+                  f"of the path / maximum {group.first_half_max.mean():.2f} ({group.first_half_max.min():.2f}-"
+                  f"{group.first_half_max.max():.2f})")
+            kept = group[group.accepted]
+            if len(kept) < len(group):
+                print(f"    angles from the {len(kept)} tests the report accepts ({len(group) - len(kept)} rejected)")
             for reading, text in READINGS.items():
-                mean, half = angle_of(group, reading)
+                mean, half = angle_of(kept, reading)
                 print(f"    phi from the {text}: {mean:.1f} ± {half:.1f}")
 
 
