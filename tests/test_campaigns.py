@@ -359,11 +359,8 @@ def test_only_runs_just_the_named_runs_and_reproduces_them(tmp_path):
     assert c.iloc[0]["grains"] == mine["grains"] and abs(c.iloc[0]["sigma_error_pct"]) < 2
 
 
-def test_ranks_are_refused_on_slurm(tmp_path, capsys):
+def test_ranks_that_are_not_a_positive_whole_number_are_refused_on_slurm_too(tmp_path, capsys):
     campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1)
-    assert main(["campaign", "run", str(campaign_file), "--output", str(tmp_path / "out"), "--executor", "slurm",
-                 "--ranks", "2"]) == 1
-    assert "--ranks 2: MPI runs go through the local executor" in capsys.readouterr().err
     assert main(["campaign", "run", str(campaign_file), "--output", str(tmp_path / "out"), "--executor", "slurm",
                  "--ranks", "0"]) == 1
     assert "ranks (MPI processes per run) must be >= 1" in capsys.readouterr().err

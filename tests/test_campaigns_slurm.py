@@ -49,6 +49,23 @@ def test_two_run_campaign_through_slurm_matches_a_local_run(tmp_path, slurm):
     assert status.returncode == 0 and "2 done" in status.stdout
 
 
+def test_a_task_runs_its_test_on_its_cpus_per_task_as_mpi_ranks(tmp_path, slurm):
+    """cpus_per_task = 2: the task runs its test as mpirun -np 2, the same numbers as --ranks 2 on this machine."""
+    campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1,
+                         extra="\n[execution]\nexecutor = \"slurm\"\n[execution.slurm]\ncpus_per_task = 2\n")
+    on_slurm, local = tmp_path / "slurm-run", tmp_path / "local-run"
+    proc = subprocess.run(ODEC + ["campaign", "run", str(campaign_file), "--output", str(on_slurm)],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr + proc.stdout
+    assert "each test on 2 MPI ranks" in proc.stderr
+    proc = subprocess.run(ODEC + ["campaign", "run", str(campaign_file), "--output", str(local), "--executor",
+                                  "local", "--ranks", "2"], capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    a, b = pd.read_csv(on_slurm / "results.csv"), pd.read_csv(local / "results.csv")
+    assert list(a["mpi_ranks"]) == [2]
+    pd.testing.assert_frame_equal(comparable(a), comparable(b))
+
+
 def test_a_task_killed_by_scancel_is_reported_and_run_again(tmp_path, slurm):
     """scancel of a running task: the campaign reports the SLURM state, the run is 'interrupted', not done, and the
     next 'odec campaign run' runs it to the end."""

@@ -38,7 +38,8 @@ def _stop_on_sigterm():
 
 
 def cmd_run(args):
-    from ..errors import InputError
+    import functools
+
     from ..liggghts.profile import LiggghtsProfile
     from ..validation import positive_integer
     from .runner import run_campaign
@@ -47,13 +48,12 @@ def cmd_run(args):
     campaign, runs = _load(args)
     executor = args.executor or campaign.executor
     positive_integer("ranks (MPI processes per run)", args.ranks)  # on SLURM too, where no profile checks it
-    if args.ranks > 1 and executor == "slurm":
-        raise InputError(f"--ranks {args.ranks}: MPI runs go through the local executor; on SLURM each task "
-                         f"runs one serial test")
     profile = LiggghtsProfile(ranks=args.ranks) if executor == "local" else None
+    # on SLURM each task runs its test on --ranks MPI processes, by default on its cpus_per_task
+    remote = functools.partial(run_on_slurm, ranks=args.ranks if args.ranks > 1 else None)
     _stop_on_sigterm()
     try:
-        states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor, remote=run_on_slurm,
+        states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor, remote=remote,
                               recorded=_recorded(args, runs), profile=profile)
     except KeyboardInterrupt:
         return 130
@@ -160,9 +160,9 @@ def add_parser(sub):
             q.add_argument("--workers", type=int,
                            help="tests at once (default: the file's, else one per core, or per RANKS cores)")
             q.add_argument("--ranks", type=int, default=1,
-                           help="MPI processes per test (mpirun -np RANKS; default 1), for the last long tests of a "
-                                "campaign. A parallel test is another realisation of the same test: results.csv "
-                                "records its ranks (mpi_ranks)")
+                           help="MPI processes per test (mpirun -np RANKS; default 1, on SLURM the file's "
+                                "cpus_per_task), for the last long tests of a campaign. A parallel test is another "
+                                "realisation of the same test: results.csv records its ranks (mpi_ranks)")
             q.add_argument("--executor", choices=["local", "slurm"], help="override the file's executor")
         if name == "clean":
             q.set_defaults(func=func)

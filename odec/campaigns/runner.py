@@ -12,7 +12,7 @@ from pathlib import Path
 
 from ..atomic import write_json_atomic, write_text_atomic
 from ..errors import InputError, LiggghtsRunError
-from ..liggghts.profile import ProgressBoard
+from ..liggghts.profile import LiggghtsProfile, ProgressBoard
 from ..shear import executor as tests_executor
 from ..shear.executor import check_run  # noqa: F401 (importable here)
 from ..shear.locks import run_lock
@@ -217,7 +217,7 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
     return states
 
 
-def execute_by_key(campaign_file, output, key):
+def execute_by_key(campaign_file, output, key, ranks=1):
     """Run one run of a campaign, found by its key (what a SLURM task does).
 
     Parameters
@@ -226,6 +226,8 @@ def execute_by_key(campaign_file, output, key):
     output : str or path
         The campaign's output folder.
     key : str
+    ranks : int, optional
+        MPI processes for the run (``mpirun -np``; 1 runs LIGGGHTS alone).
 
     Returns
     -------
@@ -244,7 +246,8 @@ def execute_by_key(campaign_file, output, key):
     runs = {r.key: r for r in plan_campaign(campaign)}
     if key not in runs:
         raise InputError(f"campaign {campaign_file!r} has no run {key!r} (was it edited since submission?)")
-    state = execute_run(runs[key], runs_dir(campaign) / key, timeout=campaign.timeout_s)
+    profile = LiggghtsProfile(ranks=ranks) if ranks > 1 else None
+    state = execute_run(runs[key], runs_dir(campaign) / key, profile=profile, timeout=campaign.timeout_s)
     if state.status not in (DONE, BUSY):
         raise LiggghtsRunError(state.reason, runs_dir(campaign) / key)
     return state.status

@@ -14,15 +14,18 @@ from ..atomic import write_json_atomic
 from ..errors import InputError
 from ..shear.folder import RunFolder
 from ..shear.locks import run_lock
+from ..validation import positive_integer
 from .runner import execute_by_key
 
 POLL_S = 2.0
 
 
-def run_on_slurm(campaign, todo, *, stream):
+def run_on_slurm(campaign, todo, *, stream, ranks=None):
     """Submit ``todo`` as a SLURM job array (through submitit) and wait for it.
 
-    Failures are left in the run folders for the survey that follows.
+    Each task runs its test on ``ranks`` MPI processes (``mpirun -np``), by default the campaign's
+    ``cpus_per_task``: one task per test, its CPUs all working on it. Failures are left in the run folders for the
+    survey that follows.
 
     Parameters
     ----------
@@ -31,6 +34,8 @@ def run_on_slurm(campaign, todo, *, stream):
     todo : list of PlannedRun
     stream : file
         Where progress goes.
+    ranks : int, optional
+        MPI processes per test; each task then asks for at least that many CPUs.
 
     Returns
     -------
@@ -51,18 +56,20 @@ def run_on_slurm(campaign, todo, *, stream):
     output = Path(campaign.output).resolve()
     folder = output / "slurm"
     executor = submitit.AutoExecutor(folder=folder / "%j", cluster="slurm")
+    ranks = positive_integer("ranks (MPI processes per run)", ranks or campaign.slurm["cpus_per_task"])
     parameters = {"timeout_min": campaign.slurm["time_min"], "mem_gb": campaign.slurm["mem_gb"],
-                  "cpus_per_task": campaign.slurm["cpus_per_task"], "slurm_array_parallelism": len(todo),
+                  "cpus_per_task": max(campaign.slurm["cpus_per_task"], ranks), "slurm_array_parallelism": len(todo),
                   "name": f"odec-{campaign.name}"}
     if campaign.slurm["partition"]:
         parameters["slurm_partition"] = campaign.slurm["partition"]
     executor.update_parameters(**parameters)
-    task = functools.partial(execute_by_key, str(campaign.source), str(output))
+    task = functools.partial(execute_by_key, str(campaign.source), str(output), ranks=ranks)
     jobs = executor.map_array(task, [run.key for run in todo])
     labels = {job.job_id: run.label for job, run in zip(jobs, todo)}
     write_json_atomic(folder / "jobs.json", {"jobs": [{"job_id": job.job_id, "key": run.key, "label": run.label}
                                                       for job, run in zip(jobs, todo)]})
-    print(f"  submitted {len(jobs)} SLURM task(s): array {jobs[0].job_id.split('_')[0]}", file=stream, flush=True)
+    print(f"  submitted {len(jobs)} SLURM task(s): array {jobs[0].job_id.split('_')[0]}"
+          + (f", each test on {ranks} MPI ranks" if ranks > 1 else ""), file=stream, flush=True)
     try:
         last = None
         while True:
