@@ -267,14 +267,17 @@ def cmd_shear(args):
 
 
 def _print_series(name, series):
+    from .shear.analysis import peak_not_reached_reason
+
     env = series.envelope
     for test in series.tests:
         where = f"{test.sigma_kpa:g} kPa ({test.run_dir})"
         if not test.accepted:
             print(f"warning: {where} is left out of the envelope: {test.rejection}", file=sys.stderr)
         elif not test.summary.peak_reached:
-            print(f"warning: {where}: the shear stress was still rising when the test stopped; its "
-                  f"maximum is a lower bound of the peak (shear further: --shear-mm)", file=sys.stderr)
+            reason = peak_not_reached_reason(test.summary.displacement_at_peak_mm, test.sheared_mm)
+            print(f"warning: {where}: {reason}; its maximum is a lower bound of the peak (shear further: "
+                  f"--shear-mm)", file=sys.stderr)
     table = series.table.drop(columns=["run_dir", "rejected_because"])
     if table["void_ratio_target"].isna().all():  # no target void ratio: nothing to show in its columns
         table = table.drop(columns=["void_ratio_target", "void_ratio_reached"])

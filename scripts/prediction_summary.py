@@ -23,7 +23,7 @@ sys.path.insert(0, str(REPO))
 from odec.campaigns.plan import plan_campaign  # noqa: E402
 from odec.campaigns.spec import load_campaign  # noqa: E402
 from odec.shear.reference import TABLE_7_3  # noqa: E402
-from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
+from summary_tables import phi_cell, reached_cell, replace_marked  # noqa: E402  (beside this script)
 
 WORKFLOW = REPO / "workflows" / "prediction" / "daytona-3d.toml"
 PAGE = REPO / "docs" / "validation" / "prediction" / "README.md"
@@ -66,7 +66,7 @@ def status_lines():
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in results.itertuples():
         bound = "" if row.peak_reached else "≥ "
-        reached = f"yes ({row.peak_kind})" if row.peak_reached else "no (still rising)"
+        reached = reached_cell(row)
         angle = math.degrees(math.atan(row.tau_peak_kpa / row.sigma_kpa))  # as the envelope takes it
         ranks = getattr(row, "mpi_ranks", 1)  # tables before the column ran every test serially
         ranks = int(ranks) if isinstance(ranks, (int, float)) and math.isfinite(ranks) else 1

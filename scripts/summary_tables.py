@@ -1,8 +1,11 @@
-"""Pieces the validation summaries (scripts/size_summary.py, scripts/calibration_summary.py) share: the angle cell
-of a report's ``angles.csv`` row, and the rewriting of a Markdown table between ``<!-- NAME -->`` markers."""
+"""Pieces the validation summaries (scripts/size_summary.py, scripts/calibration_summary.py, ...) share: the angle
+cell of a report's ``angles.csv`` row, the "peak reached" cell of a ``results.csv`` row, and the rewriting of a
+Markdown table between ``<!-- NAME -->`` markers."""
 
 import math
 import re
+
+from odec.shear.analysis import PEAK_MARGIN
 
 
 def phi_cell(angles):
@@ -13,6 +16,19 @@ def phi_cell(angles):
     bound = "" if get("peaks_not_reached") == 0 else "≥ "
     ci = get("phi_peak_ci95_deg")
     return f"{bound}{get('phi_peak_mean_deg'):.1f}" + (f" ± {ci:.1f}" if math.isfinite(ci) else "")
+
+
+def reached_cell(row):
+    """A test's "peak reached" cell: ``yes (drop)``, ``yes (plateau)``, ``no (still rising)`` when its maximum came
+    in the last tenth of the shear, ``no (no lasting drop after it)`` when it came earlier (the curve fluctuates
+    about it: neither a lasting drop nor a settled plateau followed it).
+
+    ``row`` is one row of a ``results.csv`` (a namedtuple)."""
+    if row.peak_reached:
+        return f"yes ({row.peak_kind})"
+    if row.displacement_at_peak_mm >= (1.0 - PEAK_MARGIN) * row.sheared_mm:
+        return "no (still rising)"
+    return "no (no lasting drop after it)"
 
 
 def replace_marked(page, text, marker, lines):

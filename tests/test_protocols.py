@@ -217,6 +217,20 @@ def test_a_maximum_at_the_end_after_a_dip_is_not_a_peak():
     assert analysis.peak_state(d, tau) == (False, "none")
 
 
+def test_a_fluctuating_curve_is_not_said_to_be_still_rising_when_its_maximum_came_early():
+    """A maximum at 0.6 of the shear, held, then a fall of 2.8 % over the last quarter: no drop of 3 %, no settled
+    plateau, so not reached; the words say why, and a maximum at the end is still rising."""
+    x = np.linspace(0, 1, 400)
+    tau = np.where(x < 0.6, 100 * x / 0.6, np.where(x < 0.75, 100.0, 100 - 2.8 * (x - 0.75) / 0.25))
+    d, tau = _curve(tau)
+    assert analysis.peak_state(d, tau) == (False, "none")
+    at = d[np.argmax(tau)]
+    assert at < 0.9
+    reason = analysis.peak_not_reached_reason(at, 1.0)
+    assert "neither a lasting drop nor a settled plateau" in reason and "rising" not in reason
+    assert analysis.peak_not_reached_reason(0.95, 1.0) == "the shear stress was still rising at 1.00 mm"
+
+
 def _summary(sigma_mean, peak=100.0, reached=True):
     return analysis.StrengthSummary(peak, 0.2, 0.8 * peak, sigma_mean, 0.01, 3.0, reached,
                                     "drop" if reached else "none", -0.005)

@@ -313,8 +313,9 @@ def convergence_notes(campaign, table):
                          "clumps by about 5 from 800 to 1600 under the dissertation protocol; under the default "
                          "one, 800 and 1600 clumps agree within 0.4)")
         if r["peaks_not_reached"]:
-            notes.append(f"{group}: {r['peaks_not_reached']} of {r['tests']} tests were still rising when they "
-                         "stopped, so the angle is a lower bound (≥)")
+            notes.append(f"{group}: {r['peaks_not_reached']} of {r['tests']} tests did not reach their peak (still "
+                         "rising when they stopped, or no lasting drop nor settled plateau after the maximum: below), "
+                         "so the angle is a lower bound (≥)")
         if r["tests_rejected"]:
             notes.append(f"{group}: {r['tests_rejected']} tests left out of the envelopes (below)")
         if r["tests"] < r["tests_planned"]:
@@ -353,7 +354,7 @@ def write_report(campaign, states):
     summary = [(r["material"], f"{r['dimension']}D", r["grains"], f"{r['tests']}/{r['tests_planned']}"
                 + (f" ({r['tests_rejected']} rejected)" if r["tests_rejected"] else ""), r["assemblies"],
                 _angle(r, "phi_peak"), ("-" if not r["tests"] else "yes" if r["peak_reached"]
-                                         else f"no ({r['peaks_not_reached']} still rising)"),
+                                         else f"no ({r['peaks_not_reached']} not reached)"),
                 _angle(r, "phi_residual"), _fmt(r["phi_peak_pooled_deg"]),
                 _fmt(r["r2_peak_pooled"], 3), _fmt(r["void_ratio_consolidated_mean"], 3)
                 + (f" (target {r['void_ratio_target']:g})" if math.isfinite(r["void_ratio_target"]) else "")
@@ -428,8 +429,8 @@ def write_report(campaign, states):
                   [f"{s.run.label}: {s.result.rejection}" for s in rejected])
     rising = [s for s in states if s.status == DONE and s.result.accepted and not s.result.summary.peak_reached]
     _list_section(md, page, "Peaks not reached", [
-        f"{s.run.label}: the shear stress was still rising at "
-        + (f"{s.result.sheared_mm:.2f} mm" if s.result.sheared_mm is not None else "the end of the shear")
+        f"{s.run.label}: "
+        + analysis.peak_not_reached_reason(s.result.summary.displacement_at_peak_mm, s.result.sheared_mm)
         + "; its maximum is a lower bound" for s in rising])
     taken = [s for s in states if is_recorded(s)]
     _list_section(md, page, "Runs taken from recorded results", [f"{s.run.label} ({s.run.key}): {s.reason}"

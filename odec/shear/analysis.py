@@ -141,6 +141,38 @@ def peak_state(displacement_mm, tau_kpa):
     return False, "none"
 
 
+def peak_not_reached_reason(displacement_at_peak_mm, sheared_mm):
+    """Why a test's maximum is only a lower bound of its peak, in words (for a test `peak_state` calls ``"none"``).
+
+    A maximum in the last `PEAK_MARGIN` of the shear path: the stress was still rising when the test stopped.
+    An earlier one: neither a lasting drop nor a settled plateau followed it (the curve fluctuates about it).
+
+    Parameters
+    ----------
+    displacement_at_peak_mm : float
+        Shear displacement at the maximum (mm).
+    sheared_mm : float or None
+        Shear displacement at the end of the test (mm); None when unknown.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> peak_not_reached_reason(9.5, 9.59)
+    'the shear stress was still rising at 9.59 mm'
+    >>> peak_not_reached_reason(6.21, 9.59)
+    'its maximum, at 6.21 of 9.59 mm, was followed by neither a lasting drop nor a settled plateau'
+    """
+    if sheared_mm is None or not math.isfinite(sheared_mm) or not math.isfinite(displacement_at_peak_mm):
+        return "the shear stress was still rising at the end of the shear"
+    if displacement_at_peak_mm >= (1.0 - PEAK_MARGIN) * sheared_mm:
+        return f"the shear stress was still rising at {sheared_mm:.2f} mm"
+    return (f"its maximum, at {displacement_at_peak_mm:.2f} of {sheared_mm:.2f} mm, was followed by neither a "
+            "lasting drop nor a settled plateau")
+
+
 def strength_summary(history):
     """Peak and residual strength, mean normal stress, dilation angle, and whether the peak was reached.
 
