@@ -51,11 +51,10 @@ def test_two_run_campaign_through_slurm_matches_a_local_run(tmp_path, slurm):
 
 def test_a_task_runs_its_test_on_its_cpus_per_task_as_mpi_ranks(tmp_path, slurm):
     """cpus_per_task = 2: the task runs its test as mpirun -np 2, the same numbers as --ranks 2 on this machine."""
-    campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1,
-                         extra="\n[execution]\nexecutor = \"slurm\"\n[execution.slurm]\ncpus_per_task = 2\n")
+    campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1, extra="\n[execution.slurm]\ncpus_per_task = 2\n")
     on_slurm, local = tmp_path / "slurm-run", tmp_path / "local-run"
-    proc = subprocess.run(ODEC + ["campaign", "run", str(campaign_file), "--output", str(on_slurm)],
-                          capture_output=True, text=True, timeout=900)
+    proc = subprocess.run(ODEC + ["campaign", "run", str(campaign_file), "--output", str(on_slurm), "--executor",
+                                  "slurm"], capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr + proc.stdout
     assert "each test on 2 MPI ranks" in proc.stderr
     proc = subprocess.run(ODEC + ["campaign", "run", str(campaign_file), "--output", str(local), "--executor",
