@@ -62,4 +62,6 @@ nav:
       - Calibration: validation/calibration/README.md
       - Generation by growth: validation/generation/README.md
       - Blind prediction: validation/prediction/README.md
+      - Default protocol, 2D against 3D: validation/default/README.md
       - Peaks of the 2D discs: validation/peaks/README.md
+      - Sub-spheres per clump: validation/clumps/README.md
