@@ -276,7 +276,7 @@ def _print_series(name, series):
             print(f"warning: {where} is left out of the envelope: {test.rejection}", file=sys.stderr)
         elif not test.summary.peak_reached:
             reason = peak_not_reached_reason(test.summary.displacement_at_peak_mm, test.sheared_mm)
-            print(f"warning: {where}: {reason}; its maximum is a lower bound of the peak (shear further: "
+            print(f"warning: {where}: {reason}; the maximum is a lower bound of the peak (shear further: "
                   f"--shear-mm)", file=sys.stderr)
     table = series.table.drop(columns=["run_dir", "rejected_because"])
     if table["void_ratio_target"].isna().all():  # no target void ratio: nothing to show in its columns

@@ -431,7 +431,7 @@ def write_report(campaign, states):
     _list_section(md, page, "Peaks not reached", [
         f"{s.run.label}: "
         + analysis.peak_not_reached_reason(s.result.summary.displacement_at_peak_mm, s.result.sheared_mm)
-        + "; its maximum is a lower bound" for s in rising])
+        + "; the maximum is a lower bound of the peak" for s in rising])
     taken = [s for s in states if is_recorded(s)]
     _list_section(md, page, "Runs taken from recorded results", [f"{s.run.label} ({s.run.key}): {s.reason}"
                                                                  for s in taken],
