@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from odec.errors import InputError, ParseError
-from odec.shear.analysis import friction_envelope, packing_state, shear_history, strength_summary
+from odec.shear.analysis import escaped_grains, friction_envelope, packing_state, shear_history, strength_summary
 
 
 def test_envelope_recovers_known_angle_through_origin():
@@ -71,3 +71,25 @@ def test_packing_state_counts_distinct_grain_pairs():
     assert state.contacts == 2 and state.grains == 3
     assert state.coordination_number == pytest.approx(4 / 3)
     assert state.void_ratio == pytest.approx(0.5)
+
+
+def _one_sphere(x, z, radius=4e-5, y=0.0):
+    return pd.DataFrame({"id": [1], "mol": [1], "radius": [radius], "x": [x], "y": [y], "z": [z]})
+
+
+@pytest.mark.parametrize("where, x, z, y, lost", [
+    ("inside the lower half", 0.0, -5e-4, 0.0, 0),
+    ("inside the shifted upper half", 1.2e-3, 5e-4, 0.0, 0),
+    ("above the shear plane where the upper half has moved away (the lower half's uncovered top)",
+     -8e-4, 1e-5, 0.0, 0),
+    ("on the lower flange under the upper half's overhang", 1.2e-3, -1e-5, 0.0, 0),
+    ("beyond both halves' ends", -1.2e-3, 5e-4, 0.0, 1),
+    ("below the bottom", 0.0, -1.1e-3, 0.0, 1),
+    ("above the platen", 0.0, 1.1e-3, 0.0, 1),
+    ("beside the box", 0.0, -5e-4, 1.1e-3, 1),
+    ("under the overhang, below the gap", 1.2e-3, -3e-4, 0.0, 1),
+])
+def test_escaped_grains_bounds_the_sample_by_its_walls_bottom_and_platen(where, x, z, y, lost):
+    """A 2 x 2 mm box, bottom at -1 mm, platen at +1 mm, the upper half moved 0.5 mm: what counts as lost."""
+    assert escaped_grains(_one_sphere(x, z, y=y), length_m=2e-3, width_m=2e-3, zbot_m=-1e-3, zplaten_m=1e-3,
+                          displacement_m=5e-4) == lost, where

@@ -528,8 +528,14 @@ def solid_volume(atoms, shape):
 
 
 def escaped_grains(atoms, *, length_m, width_m, zbot_m, zplaten_m, displacement_m):
-    """Grains with a sphere whose centre lies more than its radius outside the box (the lower half, or the upper
-    half shifted by ``displacement_m``): a sphere still touching a wall or pressed into the gap is inside.
+    """Grains with a sphere outside the box: outside both the lower half's footprint and the upper half's (shifted
+    by ``displacement_m``) by more than its radius, below the bottom or above the platen.
+
+    A sphere is in the box when its centre lies within its radius of the lower half (the bottom up to the platen's
+    height: where the upper half has moved away, the lower half's top is uncovered, and its grains may rise above
+    the shear plane there) or of the upper half (from the shear plane up: a sphere pressed into the gap or resting
+    on the lower flange under the upper half's overhang is inside). Only the sides, the bottom and the platen
+    bound the sample; LIGGGHTS' own count of atoms catches grains that left the simulation domain.
 
     Parameters
     ----------
@@ -556,14 +562,21 @@ def escaped_grains(atoms, *, length_m, width_m, zbot_m, zplaten_m, displacement_
     1
     >>> escaped_grains(atoms, length_m=2e-3, width_m=2e-3, zbot_m=-1e-3, zplaten_m=1e-3, displacement_m=5e-4)
     0
+
+    A lower-half grain poking above the shear plane where the upper half has moved away is in the box:
+
+    >>> poking = pd.DataFrame({"id": [1, 2], "mol": [1, 1], "radius": [1e-4, 4e-5], "x": -8e-4, "y": 0.0,
+    ...                        "z": [-1e-4, 1e-5]})
+    >>> escaped_grains(poking, length_m=2e-3, width_m=2e-3, zbot_m=-1e-3, zplaten_m=1e-3, displacement_m=5e-4)
+    0
     """
     x, y, z = (atoms[c].to_numpy() for c in ("x", "y", "z"))
     r = atoms["radius"].to_numpy()
-    tol = r
-    upper = z > 0
-    x_lo = np.where(upper, -length_m / 2 + displacement_m, -length_m / 2) - tol
-    x_hi = np.where(upper, length_m / 2 + displacement_m, length_m / 2) + tol
-    outside = (x < x_lo) | (x > x_hi) | (np.abs(y) > width_m / 2 + tol) | (z < zbot_m - tol) | (z > zplaten_m + tol)
+    across = np.abs(y) <= width_m / 2 + r
+    below_platen = z <= zplaten_m + r
+    in_lower = (np.abs(x) <= length_m / 2 + r) & (z >= zbot_m - r)
+    in_upper = (np.abs(x - displacement_m) <= length_m / 2 + r) & (z >= -r)
+    outside = ~(across & below_platen & (in_lower | in_upper))
     return int(len(set(grain_ids(atoms)[outside].tolist())))
 
 
