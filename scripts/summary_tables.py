@@ -5,7 +5,7 @@ Markdown table between ``<!-- NAME -->`` markers."""
 import math
 import re
 
-from odec.shear.analysis import PEAK_MARGIN
+from odec.shear.analysis import maximum_at_the_end
 
 
 def phi_cell(angles):
@@ -26,7 +26,7 @@ def reached_cell(row):
     ``row`` is one row of a ``results.csv`` (a namedtuple)."""
     if row.peak_reached:
         return f"yes ({row.peak_kind})"
-    if row.displacement_at_peak_mm >= (1.0 - PEAK_MARGIN) * row.sheared_mm:
+    if maximum_at_the_end(row.displacement_at_peak_mm, row.sheared_mm):
         return "no (still rising)"
     return "no (no lasting drop after it)"
 

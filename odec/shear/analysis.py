@@ -141,6 +141,20 @@ def peak_state(displacement_mm, tau_kpa):
     return False, "none"
 
 
+def maximum_at_the_end(displacement_at_peak_mm, sheared_mm):
+    """Whether a test's maximum came in the last `PEAK_MARGIN` of its shear path, or where is unknown (a test whose
+    peak was not reached, then, was still rising when it stopped).
+
+    Examples
+    --------
+    >>> maximum_at_the_end(9.5, 9.59), maximum_at_the_end(6.21, 9.59), maximum_at_the_end(6.21, None)
+    (True, False, True)
+    """
+    if sheared_mm is None or not math.isfinite(sheared_mm) or not math.isfinite(displacement_at_peak_mm):
+        return True
+    return displacement_at_peak_mm >= (1.0 - PEAK_MARGIN) * sheared_mm
+
+
 def peak_not_reached_reason(displacement_at_peak_mm, sheared_mm):
     """Why a test's maximum is only a lower bound of its peak, in words (for a test `peak_state` calls ``"none"``).
 
@@ -165,9 +179,10 @@ def peak_not_reached_reason(displacement_at_peak_mm, sheared_mm):
     >>> peak_not_reached_reason(6.21, 9.59)
     'its maximum, at 6.21 of 9.59 mm, was followed by neither a lasting drop nor a settled plateau'
     """
-    if sheared_mm is None or not math.isfinite(sheared_mm) or not math.isfinite(displacement_at_peak_mm):
+    known = sheared_mm is not None and math.isfinite(sheared_mm) and math.isfinite(displacement_at_peak_mm)
+    if not known:
         return "the shear stress was still rising at the end of the shear"
-    if displacement_at_peak_mm >= (1.0 - PEAK_MARGIN) * sheared_mm:
+    if maximum_at_the_end(displacement_at_peak_mm, sheared_mm):
         return f"the shear stress was still rising at {sheared_mm:.2f} mm"
     return (f"its maximum, at {displacement_at_peak_mm:.2f} of {sheared_mm:.2f} mm, was followed by neither a "
             "lasting drop nor a settled plateau")

@@ -22,7 +22,7 @@ from pathlib import Path
 from ..atomic import write_json_atomic
 from ..errors import InputError, LiggghtsRunError, OdecError, ParseError
 from ..liggghts.profile import LiggghtsProfile, interrupt_all_runs
-from .folder import RunFolder
+from .folder import RECORD, RunFolder
 from .locks import run_lock
 from .run import run_shear_test
 from .setup import derive
@@ -178,10 +178,10 @@ def earlier_attempts(run_dir):
 
 
 def _attempt_entry(run_dir, state):
-    record_path = Path(run_dir) / "run.json"
+    folder = RunFolder(run_dir)
     try:
-        record = json.loads(record_path.read_text())
-        ended_at = record_path.stat().st_mtime
+        record = folder.record
+        ended_at = (folder.path / RECORD).stat().st_mtime
     except (OSError, ValueError):
         record, ended_at = {}, None
     return {"status": state.status, "reason": state.reason, "last_step": record.get("last_step"),
