@@ -87,6 +87,32 @@ def check_spheres(centres, radii, *, name="clump"):
     return centres, radii
 
 
+def cell_centres(low, cell, shape):
+    """The cell centres of a regular grid along each axis: ``low[k] + cell * (i + 0.5)`` for ``i < shape[k]`` (L).
+
+    Parameters
+    ----------
+    low : (d,) array_like
+        The grid's lower corner (L).
+    cell : float
+        Cell size (L).
+    shape : tuple of int
+        Cells per axis.
+
+    Returns
+    -------
+    list of ndarray
+        One array of cell-centre coordinates (L) per axis.
+
+    Examples
+    --------
+    >>> [a.tolist() for a in cell_centres([0.0, -1.0], 0.5, (2, 1))]
+    [[0.25, 0.75], [-0.75]]
+    """
+    low = np.asarray(low, dtype=float)
+    return [low[k] + cell * (np.arange(shape[k]) + 0.5) for k in range(len(shape))]
+
+
 def union_grid(centres, radii, low, cell, shape, *, surface_inside=True):
     """The union of balls sampled on a regular grid: True where a cell's centre lies in some ball.
 
@@ -121,7 +147,7 @@ def union_grid(centres, radii, low, cell, shape, *, surface_inside=True):
     radii = np.asarray(radii, dtype=float).reshape(-1)
     low, shape = np.asarray(low, dtype=float), np.asarray(shape, dtype=int)
     inside = np.zeros(tuple(shape), dtype=bool)
-    axes = [low[k] + cell * (np.arange(shape[k]) + 0.5) for k in range(len(shape))]
+    axes = cell_centres(low, cell, shape)
     for c, r in zip(centres, radii):
         lo = np.clip(np.floor((c - r - low) / cell).astype(int), 0, shape)
         hi = np.clip(np.ceil((c + r - low) / cell).astype(int) + 1, 0, shape)
@@ -177,7 +203,7 @@ def union_mass_properties(centres, radii, *, cells_across=160):
                          f"{float((high - low).max()) / radii.min():.0f} times that radius; use a finer grid "
                          f"(cells_across) or a more compact clump")
     shape = np.ceil((high - low) / h).astype(int) + 1
-    axes = [low[k] + h * (np.arange(shape[k]) + 0.5) for k in range(3)]
+    axes = cell_centres(low, h, shape)
     inside = union_grid(centres, radii, low, h, tuple(shape))
     idx = np.nonzero(inside)
     points = np.stack([axes[k][idx[k]] for k in range(3)], axis=1)
