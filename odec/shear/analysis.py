@@ -145,6 +145,17 @@ def maximum_at_the_end(displacement_at_peak_mm, sheared_mm):
     """Whether a test's maximum came in the last `PEAK_MARGIN` of its shear path, or where is unknown (a test whose
     peak was not reached, then, was still rising when it stopped).
 
+    Parameters
+    ----------
+    displacement_at_peak_mm : float
+        Shear displacement at the maximum shear stress (mm).
+    sheared_mm : float or None
+        Shear displacement at the end of the test (mm); None or NaN when unknown.
+
+    Returns
+    -------
+    bool
+
     Examples
     --------
     >>> maximum_at_the_end(9.5, 9.59), maximum_at_the_end(6.21, 9.59), maximum_at_the_end(6.21, None)
