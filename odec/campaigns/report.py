@@ -198,8 +198,9 @@ def _plots(campaign, states, table, out):
                 a1.plot(t.history["shear_displacement_mm"], t.history["shear_stress_kpa"], lw=0.8,
                         label=f"a{k}, σ {t.sigma_kpa:g}")
                 a2.plot(t.history["shear_displacement_mm"], t.history["dz_mm"] * 1e3, lw=0.8)
+        tests = [t for ts in assemblies.values() for t in ts]
         a1.set(xlabel="shear displacement (mm)", ylabel="shear stress (kPa)",
-               title=f"{material}, {dimension}D" + (f", {grains} grains" if campaign.grain_counts else ""))
+               title=curves_title(material, dimension, grains if campaign.grain_counts else None, tests))
         a2.set(xlabel="shear displacement (mm)", ylabel="vertical displacement (µm)", title="dilation")
         a1.legend(fontsize=6, ncol=2)
         paths.append(save_figure_atomic(fig, out / f"curves-{stem}.png"))
@@ -229,6 +230,36 @@ def _plots(campaign, states, table, out):
         ax.legend(fontsize=7)
     paths.append(save_figure_atomic(fig, out / "envelopes.png"))
     return paths
+
+
+def curves_title(material, dimension, grains, tests):
+    """The title of a group's shear curves; it says how many of the group's tests it draws when some are recorded
+    results (odec.campaigns.recorded), which carry no curve.
+
+    Parameters
+    ----------
+    material : str
+    dimension : int
+        2 or 3.
+    grains : int or None
+        The sample's grains, on a campaign with a grains axis.
+    tests : list
+        The group's tests; a test whose ``history`` is None has no curve.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as T
+    >>> curves_title("daytona", 3, 400, [T(history={}), T(history=None)])
+    'daytona, 3D, 400 grains\\n1 of 2 tests drawn, the others recorded without curves'
+    """
+    drawn = sum(t.history is not None for t in tests)
+    return (f"{material}, {dimension}D" + (f", {grains} grains" if grains is not None else "")
+            + (f"\n{drawn} of {len(tests)} tests drawn, the others recorded without curves"
+               if drawn < len(tests) else ""))
 
 
 def _stem(campaign, material, dimension, grains):
