@@ -110,3 +110,18 @@ def test_bad_recorded_tables_are_refused_naming_the_file(study, tmp_path):
     assert len(taken) == 1 and taken[0].liggghts_seconds is None and taken[0].mpi_ranks == 1
     # rows of other campaigns' runs are ignored, not taken
     assert read_recorded([_table(tmp_path, [dict(first, key="0123456789ab")], "foreign.csv")], runs) == {}
+
+
+
+def test_a_size_study_takes_the_tests_of_a_campaign_that_ran_one_size_alone(tmp_path):
+    """Table 7.1's 416-grain Daytona tests are the 2D size study's 416-grain tests, key for key: its rows, labelled
+    without the grains token, are taken; a row labelled with another size is still refused."""
+    runs = plan_campaign(load_campaign(REPO / "workflows" / "size" / "daytona-2d.toml", output=tmp_path / "study"))
+    table = REPO / "docs" / "validation" / "table7_1" / "results.csv"
+    recorded = read_recorded([table], runs)
+    taken = {run.label for run in runs if run.key in recorded}
+    assert taken == {f"daytona-2d-416g-{s}kPa-a{k}" for s in (50, 100, 150, 200) for k in (1, 2, 3)}
+    assert {row["label"] for _, row in recorded.values()} == {label.replace("-416g-", "-") for label in taken}
+    other_size = pd.read_csv(table, dtype={"key": str}).replace({"daytona-2d-50kPa-a1": "daytona-2d-832g-50kPa-a1"})
+    with pytest.raises(InputError, match="but the campaign's run of that key is"):
+        read_recorded([_table(tmp_path, other_size.to_dict("records"))], runs)

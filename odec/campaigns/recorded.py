@@ -37,7 +37,7 @@ def read_recorded(paths, runs):
     ------
     InputError
         When a file cannot be read, lacks the key columns, holds one key twice, or gives a planned run's key with
-        another label or stress (a table from another campaign than it claims).
+        another label (`labels_of_the_run`) or stress (a table from another campaign than it claims).
 
     Examples
     --------
@@ -66,12 +66,38 @@ def read_recorded(paths, runs):
                 raise InputError(f"recorded results: run {row['key']} ({run.label}) appears twice "
                                  f"({found[row['key']][0]} and {path})")
             sigma = float(row["sigma_kpa"])
-            if row["label"] != run.label or not math.isclose(sigma, run.sigma_kpa):
+            if row["label"] not in labels_of_the_run(run) or not math.isclose(sigma, run.sigma_kpa):
                 raise InputError(f"recorded results {str(path)!r}: the row of key {row['key']} is "
                                  f"{row['label']!r} at {sigma:g} kPa, but the campaign's run of that key is "
                                  f"{run.label!r} at {run.sigma_kpa:g} kPa")
             found[row["key"]] = (path, row)
     return found
+
+
+def labels_of_the_run(run):
+    """The labels a recorded row of ``run``'s key may carry: its own, and the one the same test has in a campaign
+    without a grains axis (no ``-{grains}g`` token), as a sample-size study's row taken from the table of a campaign
+    that ran that size alone (table 7.1's 416 grains in the 2D size study).
+
+    Parameters
+    ----------
+    run : PlannedRun
+
+    Returns
+    -------
+    set of str
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as Run
+    >>> sorted(labels_of_the_run(Run(label="daytona-2d-416g-50kPa-a1", grains=416)))
+    ['daytona-2d-416g-50kPa-a1', 'daytona-2d-50kPa-a1']
+    """
+    token = f"-{run.grains}g-"
+    labels = {run.label}
+    if token in run.label:
+        labels.add(run.label.replace(token, "-", 1))
+    return labels
 
 
 def recorded_state(run, path, row):
