@@ -27,7 +27,7 @@ from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this 
 
 STUDIES = {"spheres-3d": "workflows/size/spheres-3d.toml", "daytona-3d": "workflows/size/daytona-3d.toml",
            "discs-2d": "workflows/size/discs-2d.toml", "spheres-3d-default": "workflows/size/spheres-3d-default.toml",
-           "daytona-3d-default": "workflows/size/daytona-3d-default.toml"}
+           "daytona-3d-default": "workflows/size/daytona-3d-default.toml", "daytona-2d": "workflows/size/daytona-2d.toml"}
 PAGE = REPO / "docs" / "validation" / "rev" / "README.md"
 DEFAULT_SAMPLE = 1600  # grains of the default protocol's 3D sample (docs/protocols.md)
 SUMMARY = {"default": ("spheres-3d-default", "daytona-3d-default"), "dissertation": ("spheres-3d", "daytona-3d")}

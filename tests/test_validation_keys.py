@@ -32,7 +32,7 @@ COMMITTED = [w for w in WORKFLOWS if _committed_table(load_campaign(REPO / w)) i
 
 def test_the_committed_validation_covers_the_shipped_studies():
     assert {"workflows/table7_1.toml", "workflows/table7_2.toml", "workflows/size/spheres-3d.toml",
-            "workflows/size/daytona-3d.toml", "workflows/size/discs-2d.toml",
+            "workflows/size/daytona-3d.toml", "workflows/size/discs-2d.toml", "workflows/size/daytona-2d.toml",
             "workflows/calibration/rounded-mu-0.25.toml", "workflows/sensitivity/base.toml"} <= set(COMMITTED)
 
 
