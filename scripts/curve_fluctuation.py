@@ -7,7 +7,7 @@ For every complete test in FOLDER/runs/ (its ``history.csv``), over the second h
 deviation of the shear stress over its mean, and the curve's maximum over that mean. A maximum far above the level
 the curve fluctuates about is a maximum of the fluctuations, and grows with the length of the record; the maximum
 over the first half of the path, as a share of the whole path's, says how much it grew. One line per material and
-dimension (mean and range over its tests).
+dimension, and per sample size in a size study (mean and range over its tests).
 
 Then the friction angle (mean over assemblies of the envelope through the origin, ± the 95 % interval, as the
 campaign report) from four readings of each curve: its maximum (the report's φ peak); the maximum of the curve
@@ -59,7 +59,8 @@ def curve_statistics(folder):
         x, tau = history["shear_displacement_mm"], history["shear_stress_kpa"]
         tail = tau[x >= 0.5 * x.max()]
         rows.append({"key": run_dir.name, "material": point["material"], "dimension": point["dimension"],
-                     "assembly": point["assembly"], "sigma_kpa": point["settings"]["sigma_kpa"],
+                     "grains": point["settings"]["grains"], "assembly": point["assembly"],
+                     "sigma_kpa": point["settings"]["sigma_kpa"],
                      "cv": tail.std() / tail.mean(), "max_over_mean": tau.max() / tail.mean(),
                      "first_half_max": tau[x <= 0.5 * x.max()].max() / tau.max(), **readings(history)})
     table = pd.DataFrame(rows)
@@ -90,8 +91,10 @@ def main(folders):
         if table.empty:
             print(f"{folder}: no complete test (run the campaign first)")
             continue
-        for (material, dimension), group in table.groupby(["material", "dimension"]):
-            print(f"{folder}: {material} {dimension}D, {len(group)} tests: std / mean {group.cv.mean():.2f} "
+        sizes = table["grains"].nunique() > 1
+        for (material, dimension, grains), group in table.groupby(["material", "dimension", "grains"]):
+            label = f"{material} {dimension}D" + (f", {grains} grains" if sizes else "")
+            print(f"{folder}: {label}, {len(group)} tests: std / mean {group.cv.mean():.2f} "
                   f"({group.cv.min():.2f}-{group.cv.max():.2f}), max / mean {group.max_over_mean.mean():.2f} "
                   f"({group.max_over_mean.min():.2f}-{group.max_over_mean.max():.2f}), maximum of the first half "
                   f"of the path / maximum {group.first_half_max.mean():.2f} ({group.first_half_max.min():.2f}-"
