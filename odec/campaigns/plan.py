@@ -145,6 +145,35 @@ def _shapes(campaign, material, dimension, seeds, gradation, library):
     return {seed: (shape, text, "") for seed in seeds}
 
 
+def run_label(material, dimension, sigma_kpa, assembly, grains=None):
+    """A planned run's label: material, dimension, the sample's grains on a campaign with a grains axis, normal
+    stress and assembly.
+
+    Parameters
+    ----------
+    material : str
+    dimension : int
+        2 or 3.
+    sigma_kpa : float
+        Normal stress (kPa).
+    assembly : int
+        From 1.
+    grains : int, optional
+        Grains per sample, on a campaign with a grains axis (None: no grains token).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> run_label("daytona", 2, 50.0, 1), run_label("daytona", 2, 50, 1, grains=416)
+    ('daytona-2d-50kPa-a1', 'daytona-2d-416g-50kPa-a1')
+    """
+    size = f"-{grains}g" if grains is not None else ""
+    return f"{material}-{dimension}d{size}-{sigma_kpa:g}kPa-a{assembly}"
+
+
 def plan_campaign(campaign):
     r"""Every run of ``campaign`` as a `PlannedRun`, in grid order (material, dimension, sample size, assembly, stress).
 
@@ -200,13 +229,13 @@ def plan_campaign(campaign):
                     continue
                 shapes = material_shapes[material.name, dimension]
                 for sample in campaign.samples(dimension):
-                    size = f"-{sample[0]}g" if campaign.grain_counts else ""
+                    grains = sample[0] if campaign.grain_counts else None
                     for k, seed in enumerate(seeds, start=1):
                         shape, text, note = shapes[seed]
                         for sigma in campaign.normal_stress_kpa:
                             settings = _settings(campaign, dimension, sigma, seed, gradation, sample,
                                                  rounded=shape.is_sphere, gap_mm=gaps[dimension])
-                            label = f"{material.name}-{dimension}d{size}-{sigma:g}kPa-a{k}"
+                            label = run_label(material.name, dimension, sigma, k, grains)
                             runs.append(PlannedRun(run_key(settings, shape), label, material.name, dimension,
                                                    float(sigma), k, seed, settings, shape, text, note))
     finally:

@@ -15,6 +15,7 @@ from ..errors import InputError, ParseError
 from ..shear.folder import ShearTestResult
 from ..shear.states import DONE, RUNNING, RunState
 from ..validation import positive_integer
+from .plan import run_label
 
 RECORDED_COLUMNS = ("key", "label", "sigma_kpa", "tau_peak_kpa")
 
@@ -90,14 +91,11 @@ def labels_of_the_run(run):
     Examples
     --------
     >>> from types import SimpleNamespace as Run
-    >>> sorted(labels_of_the_run(Run(label="daytona-2d-416g-50kPa-a1", grains=416)))
+    >>> run = Run(label="daytona-2d-416g-50kPa-a1", material="daytona", dimension=2, sigma_kpa=50.0, assembly=1)
+    >>> sorted(labels_of_the_run(run))
     ['daytona-2d-416g-50kPa-a1', 'daytona-2d-50kPa-a1']
     """
-    token = f"-{run.grains}g-"
-    labels = {run.label}
-    if token in run.label:
-        labels.add(run.label.replace(token, "-", 1))
-    return labels
+    return {run.label, run_label(run.material, run.dimension, run.sigma_kpa, run.assembly)}
 
 
 def recorded_state(run, path, row):
