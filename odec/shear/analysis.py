@@ -161,9 +161,14 @@ def maximum_at_the_end(displacement_at_peak_mm, sheared_mm):
     >>> maximum_at_the_end(9.5, 9.59), maximum_at_the_end(6.21, 9.59), maximum_at_the_end(6.21, None)
     (True, False, True)
     """
-    if sheared_mm is None or not math.isfinite(sheared_mm) or not math.isfinite(displacement_at_peak_mm):
+    if not _positions_known(displacement_at_peak_mm, sheared_mm):
         return True
     return displacement_at_peak_mm >= (1.0 - PEAK_MARGIN) * sheared_mm
+
+
+def _positions_known(displacement_at_peak_mm, sheared_mm):
+    """Whether both the maximum's position and the distance sheared are finite numbers (mm)."""
+    return sheared_mm is not None and math.isfinite(sheared_mm) and math.isfinite(displacement_at_peak_mm)
 
 
 def peak_not_reached_reason(displacement_at_peak_mm, sheared_mm):
@@ -190,8 +195,7 @@ def peak_not_reached_reason(displacement_at_peak_mm, sheared_mm):
     >>> peak_not_reached_reason(6.21, 9.59)
     'its maximum, at 6.21 of 9.59 mm, was followed by neither a lasting drop nor a settled plateau'
     """
-    known = sheared_mm is not None and math.isfinite(sheared_mm) and math.isfinite(displacement_at_peak_mm)
-    if not known:
+    if not _positions_known(displacement_at_peak_mm, sheared_mm):
         return "the shear stress was still rising at the end of the shear"
     if maximum_at_the_end(displacement_at_peak_mm, sheared_mm):
         return f"the shear stress was still rising at {sheared_mm:.2f} mm"
