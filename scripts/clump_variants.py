@@ -23,7 +23,7 @@ from odec.campaigns.spec import load_campaign
 from odec.clumps.builtin import builtin_clump
 from odec.clumps.coverage import odec_clump
 from odec.clumps.io import format_multisphere
-from odec.clumps.mass import union_grid
+from odec.clumps.mass import cell_centres, union_grid
 from odec.clumps.shapes import GrainShape
 from odec.shear.setup import derive
 
@@ -41,7 +41,8 @@ def union_mask(shape, voxels_across=VOXELS_ACROSS):
     lo = (shape.centres - shape.radii[:, None]).min(axis=0) - 3 * size
     hi = (shape.centres + shape.radii[:, None]).max(axis=0) + 3 * size
     cells = tuple(len(np.arange(a, b, size)) for a, b in zip(lo, hi))
-    return union_grid(shape.centres, shape.radii, lo, size, cells), lo + size / 2, size
+    first_centre = np.array([axis[0] for axis in cell_centres(lo, size, cells)])
+    return union_grid(shape.centres, shape.radii, lo, size, cells), first_centre, size
 
 
 def variants(budgets=BUDGETS):
