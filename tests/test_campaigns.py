@@ -425,3 +425,20 @@ def test_the_report_says_which_samples_fall_short_of_astm_d3080_and_how(tmp_path
     assert notes[0].startswith("spheres 3D, 800 grains") and "below ASTM D3080's 10 and 6" in notes[0]
     assert notes[1].startswith("spheres 3D, 50000 grains") and "less than 2 times as wide as it is high" in notes[1]
     assert "every sample meets ASTM D3080" in convergence_notes(campaign, table.iloc[2:])[0]
+
+
+def test_runs_start_costliest_first_or_assembly_by_assembly():
+    from odec.campaigns.runner import run_order
+    from odec.shear.executor import estimated_cost
+
+    runs = plan_campaign(load_campaign(REPO / "workflows" / "table7_2.toml"))
+    by_cost = run_order(runs)
+    assert sorted(map(estimated_cost, by_cost), reverse=True) == [estimated_cost(r) for r in by_cost]
+    assert by_cost[0].material == "daytona" and by_cost[-1].material == "spheres"
+    by_assembly = run_order(runs, "assembly")
+    assert [r.assembly for r in by_assembly] == sorted(r.assembly for r in runs)
+    first = [r for r in by_assembly if r.assembly == 1]
+    assert [r.material for r in first] == ["daytona"] * 3 + ["spheres"] * 3  # the costliest first within it
+    assert sorted(r.key for r in by_assembly) == sorted(r.key for r in runs)
+    with pytest.raises(InputError, match="run order must be one of cost, assembly"):
+        run_order(runs, "random")

@@ -54,7 +54,7 @@ def cmd_run(args):
     _stop_on_sigterm()
     try:
         states = run_campaign(campaign, runs, workers=args.workers, executor=args.executor, remote=remote,
-                              recorded=_recorded(args, runs), profile=profile)
+                              recorded=_recorded(args, runs), profile=profile, order=args.order)
     except KeyboardInterrupt:
         return 130
     return _summary(campaign, states)
@@ -164,6 +164,10 @@ def add_parser(sub):
                                 "cpus_per_task), for the last long tests of a campaign. A parallel test is another "
                                 "realisation of the same test: results.csv records its ranks (mpi_ranks)")
             q.add_argument("--executor", choices=["local", "slurm"], help="override the file's executor")
+            q.add_argument("--order", choices=["cost", "assembly"], default="cost",
+                           help="the order tests start in: cost (default), the costliest first so that the last "
+                                "does not run alone; assembly, assembly by assembly, so that a campaign stopped "
+                                "early holds whole envelopes of its first assemblies")
         if name == "clean":
             q.set_defaults(func=func)
             continue

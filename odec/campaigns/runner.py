@@ -143,8 +143,32 @@ def _write_plan(campaign, runs):
                                           "runs": [r.describe() for r in runs]})
 
 
+RUN_ORDERS = ("cost", "assembly")
+
+
+def run_order(runs, order="cost"):
+    """The order in which runs start: "cost", the costliest first (`odec.shear.executor.estimated_cost`), so that
+    the last one does not run alone; "assembly", assembly by assembly (all of assembly 1's, costliest first, then
+    assembly 2's, ...), so that a campaign stopped early holds whole envelopes of its first assemblies.
+
+    Parameters
+    ----------
+    runs : list of PlannedRun
+    order : {"cost", "assembly"}
+
+    Returns
+    -------
+    list of PlannedRun
+    """
+    if order not in RUN_ORDERS:
+        raise InputError(f"run order must be one of {', '.join(RUN_ORDERS)}, got {order!r}")
+    if order == "assembly":
+        return sorted(runs, key=lambda run: (run.assembly, -tests_executor.estimated_cost(run)))
+    return sorted(runs, key=tests_executor.estimated_cost, reverse=True)
+
+
 def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, progress=True, stream=None,
-                 remote=None, recorded=None):
+                 remote=None, recorded=None, order="cost"):
     """Run every run that is not done, locally or on SLURM.
 
     Ctrl-C stops cleanly: the interrupted runs are marked and the results of finished ones written, then
@@ -169,6 +193,8 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
     recorded : dict, optional
         Recorded results of runs whose folders are gone (`odec.campaigns.recorded.read_recorded`): those runs are
         not run again and enter the results table from their rows.
+    order : {"cost", "assembly"}, optional
+        The order in which runs start (`run_order`): the costliest first, or assembly by assembly.
 
     Returns
     -------
@@ -183,8 +209,7 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
     stream = stream or sys.stderr
     _write_plan(campaign, runs)
     states = with_recorded(survey(campaign, runs), recorded or {})
-    todo = sorted((s.run for s in states if s.status not in (DONE, RUNNING)), key=tests_executor.estimated_cost,
-                  reverse=True)
+    todo = run_order([s.run for s in states if s.status not in (DONE, RUNNING)], order)
     busy = [s.run.label for s in states if s.status == RUNNING]
     done = sum(s.status == DONE for s in states)
     taken = sum(is_recorded(s) for s in states)
@@ -204,7 +229,8 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
                 board = ProgressBoard(len(todo), stream=stream) if progress else None
                 finished = tests_executor.execute_all(todo, runs_dir(campaign), workers=workers or campaign.workers,
                                                 profile=profile, timeout=campaign.timeout_s, board=board,
-                                                stream=stream, name=f"campaign {campaign.name}")
+                                                stream=stream, name=f"campaign {campaign.name}",
+                                                keep_order=True)
                 checked.update((s.run.key, s) for s in finished if s.status == DONE)
     finally:
         # runs this process checked (done before, or just run and read) are not parsed again; the others may

@@ -236,8 +236,10 @@ def estimated_cost(run):
     return run.settings.grains * spheres * derived.shear_steps
 
 
-def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=None, stream=None, name="odec"):
-    """Run every test of ``runs`` that is not done (or running in another process), the longest first.
+def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=None, stream=None, name="odec",
+                keep_order=False):
+    """Run every test of ``runs`` that is not done (or running in another process), the longest first (or in the
+    order given, with ``keep_order``).
 
     Each test runs in ``base/<key>``; ``workers`` LIGGGHTS processes run at once. Tests done before are read back,
     not run again. A test that fails does not stop the others; its state says why. Ctrl-C (or SIGTERM turned into
@@ -258,6 +260,8 @@ def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=N
         Where failures are reported as they happen.
     name : str, optional
         The job's name in progress lines.
+    keep_order : bool, optional
+        Start the tests in the order of ``runs`` instead of the longest first.
 
     Returns
     -------
@@ -267,8 +271,9 @@ def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=N
     base = Path(base)
     profile = profile or LiggghtsProfile()
     states = {run.key: state for run, state in zip(runs, survey(runs, base))}
-    todo = sorted((run for run in runs if states[run.key].status not in (DONE, RUNNING)), key=estimated_cost,
-                  reverse=True)
+    todo = [run for run in runs if states[run.key].status not in (DONE, RUNNING)]
+    if not keep_order:
+        todo.sort(key=estimated_cost, reverse=True)
     done = sum(state.status == DONE for state in states.values())
     if done and stream is not None:  # a command given again resumes: say so
         print(f"{name}: {done} of {len(runs)} tests already done in {base}, {len(todo)} to run", file=stream,
