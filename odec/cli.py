@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import OdecError
+from .errors import InputError, OdecError
 from .shear.reference import TABLE_7_3 as REFERENCE_TABLE_7_3
 from .validation import no_control_characters
 
@@ -165,6 +165,21 @@ def _sample_gradation(args):
             raise OdecError(f"sample {row['name']!r} has no recorded D50 and Cu; give --d50-mm and --cu")
         return
     args.d50_mm, args.cu = row["d50_mm"], row["cu"]
+    args.gradation_from_sample = True
+
+
+def _sample_settings(args):
+    """The settings of a ``--sample`` test; when the sample's own gradation makes them impossible (a protocol
+    whose box does not scale with D50, such as the dissertation's 4 x 4 mm for D50 0.375 mm), the error says
+    which gradation it was and how to give another."""
+    try:
+        return _settings(args)
+    except InputError as error:
+        if not getattr(args, "gradation_from_sample", False):
+            raise
+        raise InputError(f"{error} (with the sample's own gradation, D50 {args.d50_mm:g} mm and Cu {args.cu:g}, "
+                         f"from the library; give --d50-mm and --cu for another, e.g. the dissertation's chapter 7 "
+                         f"set-up: --d50-mm 0.375 --cu 1.5)") from None
 
 
 def _protocol_shear(args, settings, shape):
@@ -222,7 +237,7 @@ def cmd_shear(args):
     profile = _profile(args)  # the binary and the ranks checked before anything is written
     if args.sample:  # a library sample's clumps, drawn for the settings (its gradation)
         _sample_gradation(args)
-        settings, shape = _library_shape(args, _settings(args))
+        settings, shape = _library_shape(args, _sample_settings(args))
         source = None
     else:
         shape, source = load_shape(args.particles, dimension=args.dimension)

@@ -419,3 +419,19 @@ def test_shear_from_the_library_takes_the_samples_own_gradation_and_sizes_the_bo
                   "-o", "unused"])
     with pytest.raises(cli.OdecError, match="--sample-gradation"):
         cli._sample_gradation(args)
+
+
+def test_a_sample_whose_own_gradation_the_protocol_box_cannot_hold_says_how_to_give_another(tmp_path):
+    db = tmp_path / "library.sqlite"
+    ShapeLibrary(db).close()
+    parse = cli.build_parser().parse_args
+    args = parse(["shear", "--sample", "Daytona Beach", "--db", str(db), "--protocol", "dissertation", "-o", "unused"])
+    cli._sample_gradation(args)
+    # the dissertation's 800 grains in its fixed 4 x 4 mm box, at the sample's own D50 of 0.13 mm
+    with pytest.raises(cli.InputError, match=r"0.5 median grains.*own gradation, D50 0.13 mm and Cu 1.875.*"
+                                             r"--d50-mm 0.375 --cu 1.5"):
+        cli._sample_settings(args)
+    args = parse(["shear", "--sample", "Daytona Beach", "--db", str(db), "--protocol", "dissertation",
+                  "--d50-mm", "0.375", "--cu", "1.5", "-o", "unused"])
+    cli._sample_gradation(args)
+    assert cli._sample_settings(args).box_length_mm == 4.0
