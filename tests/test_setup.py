@@ -229,3 +229,30 @@ def test_a_short_history_interval_gives_the_consolidation_criterion_a_window_of_
     assert "fix             avg_cons all ave/time 1 ${nhist} ${nhist} f_platen[3] ave window ${cons_window}" in script
     assert script.count("variable        ferr_avg equal") == 1 and "ferr_avg equal 1.0-f_avg_cons/" in script
     assert script.index("fix             avg_cons") < script.index("include         consolidate.in")
+
+
+def test_a_servo_window_averages_the_platen_force_it_acts_on_and_leaves_other_runs_as_they_were():
+    from dataclasses import replace
+
+    plain = ShearSettings(contact_model="hooke/stiffness", stiffness_n_per_m=500.0)
+    before = make_input_set(plain, GrainShape.sphere())
+    after = make_input_set(replace(plain, servo_window_steps=50), GrainShape.sphere())
+    assert "servo_window_steps" not in before.parameters["settings"]
+    assert "servo_window" not in before.files["params.in"] and "servo_force" not in before.files["in.shear"]
+    assert after.parameters["settings"]["servo_window_steps"] == 50
+    assert "variable        servo_window equal 50" in after.files["params.in"]
+    script = after.files["in.shear"]
+    assert "fix             servo_force all ave/time 1 1 1 f_platen[3] ave window ${servo_window}" in script
+    # the servo reads the window's mean; the consolidation criterion and the approach are as they were
+    servo = [line for line in script.splitlines() if line.startswith("variable        vz equal -${vservo}")]
+    assert len(servo) == 1 and "v_ferr_servo" in servo[0] and "v_ferr/" not in servo[0]
+    assert script.index("fix             servo_force") < script.index("include         consolidate.in")
+    # nothing else changes: put the instantaneous servo line back and the script is the template's
+    block = script[script.index("# (odec: the servo reads"):script.index(servo[0]) + len(servo[0]) + 1]
+    original = [line for line in before.files["in.shear"].splitlines(keepends=True) if "vz equal -${vservo}" in line]
+    assert script.replace(block, original[0]) == before.files["in.shear"]
+    # a window of one step is each step's force: the same test, inputs and key as without a window
+    one = make_input_set(replace(plain, servo_window_steps=1), GrainShape.sphere())
+    assert one.files == before.files
+    with pytest.raises(InputError, match="servo_window_steps"):
+        ShearSettings(servo_window_steps=0)

@@ -218,6 +218,12 @@ class ShearSettings:
         help="gap between the box halves, the same for every material of a campaign")
     history_rows: int = _setting(400, kind=int, low=10, high=100_000, option="--history-rows", table="numerics",
                                  help="rows of the shear history (stress, dilation) LIGGGHTS writes")
+    servo_window_steps: int | None = _setting(
+        None, kind=int, low=1, high=100_000, optional=True, option="--servo-window", table="numerics",
+        derived="none: the servo reads each step's platen force",
+        help="the servo acts on the platen force averaged over the last N steps (a moving window) instead of each "
+             "step's force (N = 1, as when not given); on soft linear contacts each step's force chatters between "
+             "0 and 3-4 x its target and the saturating servo then holds the mean 1-3 % high (docs/shear.md)")
     dimension: int = _setting(3, kind=int, choices=(2, 3),
                               help="3: the box; 2: the quasi-2D monolayer (box_width_mm is then the layer, set from "
                                    "the largest sphere)")
@@ -315,6 +321,12 @@ class ShearSettings:
         return (self.shear_displacement_mm if self.shear_displacement_mm is not None
                 else DEFAULT_SHEAR_FRACTION * self.box_length_mm)
 
+    @property
+    def servo_averages_force(self):
+        """Whether the servo reads a moving mean of the platen force (``servo_window_steps`` of 2 or more) rather
+        than each step's force (None or 1: the same test, with the same inputs and key)."""
+        return self.servo_window_steps is not None and self.servo_window_steps > 1
+
     def as_dict(self):
         """The settings as a JSON-ready dict (hashed into the run key): every field, the gradation as lists, and the
         shear displacement (mm).
@@ -334,6 +346,8 @@ class ShearSettings:
             del data["stop_after_peak"]
         if data["generation_void_ratio"] is None:
             del data["generation_void_ratio"]
+        if not self.servo_averages_force:
+            del data["servo_window_steps"]
         return data
 
 
@@ -356,7 +370,7 @@ def settings_in_table(table):
     Examples
     --------
     >>> sorted(settings_in_table("numerics"))
-    ['history_rows', 'inertial_number', 'timestep_fraction']
+    ['history_rows', 'inertial_number', 'servo_window_steps', 'timestep_fraction']
     >>> settings_in_table("contact")["model"].name
     'contact_model'
     """

@@ -580,6 +580,8 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         params.update(_density_variables(settings, shape, d, L, W))
     if settings.stop_after_peak:  # likewise
         params.update(_stop_variables(settings, d, L))
+    if settings.servo_averages_force:  # likewise
+        params["servo_window"] = settings.servo_window_steps
     if settings.generation_void_ratio is not None:  # likewise
         params.update(_growth_variables(settings, shape, d, L, W, params))
     files = {
@@ -649,11 +651,14 @@ def _script(settings, *, own_criterion_window=False):
     """The main script: the template, with the densification stage (``density.in``) after the preparation's
     consolidation when the test has a target void ratio, the shear in chunks that stop after the peak
     (``shear_stop.in``) when it asks for that, and the consolidation criterion averaged over a window of its own
-    (``cons_window`` history intervals, see `CRITERION_MIN_CHUNK_FRACTION`) when the history interval is short.
+    (``cons_window`` history intervals, see `CRITERION_MIN_CHUNK_FRACTION`) when the history interval is short,
+    and a servo on the platen force's moving mean (``servo_window`` steps) when the test asks for it.
     Tests without any of these get the template as it is."""
     script = template_text("shear3d.in")
     if own_criterion_window:
         script = script.replace(_one_line(script, "variable        ferr_avg equal"), _CRITERION_LINES)
+    if settings.servo_averages_force:
+        script = script.replace(_one_line(script, "variable        vz equal -${vservo}"), _SERVO_WINDOW_LINES)
     if settings.target_void_ratio is not None:
         line = _one_line(script, 'print           "ODEC_CONSOLIDATED stage=preparation')
         script = script.replace(line, line + "include         density.in\n")
@@ -675,6 +680,18 @@ _CRITERION_LINES = """\
 # over the last cons_window intervals, one whole chunk: a limit cycle of the chunk's period averages out)
 fix             avg_cons all ave/time 1 ${nhist} ${nhist} f_platen[3] ave window ${cons_window}
 variable        ferr_avg equal 1.0-f_avg_cons/(${sigma}*${W}*(${L}-${area_shrink}*f_upper[7]))
+"""
+
+
+# servo_window_steps: the servo's force error from the platen force averaged over the last servo_window steps
+# (fix ave/time's moving window, updated every step) instead of each step's force
+_SERVO_WINDOW_LINES = """\
+# (odec: the servo reads the platen force averaged over the last servo_window steps, not each step's force: on
+# soft contacts each step's force chatters between 0 and several times its target, and the saturating law then
+# holds a biased mean)
+fix             servo_force all ave/time 1 1 1 f_platen[3] ave window ${servo_window}
+variable        ferr_servo equal 1.0-f_servo_force/(${sigma}*${W}*(${L}-${area_shrink}*f_upper[7]))
+variable        vz equal -${vservo}*${servo_gain}*v_ferr_servo/(1.0+abs(${servo_gain}*v_ferr_servo))
 """
 
 
