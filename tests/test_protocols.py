@@ -47,6 +47,17 @@ def test_dissertation_protocol_states_chapter_7():
     assert p.shear_for(2, rounded=True) == 2.8 and p.shear_for(2, rounded=False) == 3.0
     assert get_protocol("default").shear_for(3, rounded=False) is None
     assert series(1e3, 1e3) == pytest.approx(500.0)
+    # the quasi-2D servo reads a moving mean of the platen force (docs/validation/servo/), the 3D one each step's
+    assert s2["servo_window_steps"] == 50 and "servo_window_steps" not in s3
+
+
+def test_the_servo_study_is_table_7_1_under_the_protocol_as_it_is_and_table_7_1_pins_its_committed_servo():
+    t71 = {r.label: r for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_1.toml"))}
+    window = {r.label: r for r in plan_campaign(load_campaign(REPO / "workflows" / "servo" / "table7_1-window.toml"))}
+    assert set(t71) == set(window)
+    for label, run in t71.items():
+        assert run.settings.servo_window_steps == 1 and window[label].settings.servo_window_steps == 50
+        assert replace(run.settings, servo_window_steps=50) == window[label].settings, label
 
 
 def test_unknown_protocol_is_refused_with_the_known_ones():

@@ -2,6 +2,7 @@
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -129,3 +130,32 @@ def test_a_very_short_shear_judges_its_consolidation_on_the_mean_platen_force(tm
     result = run_shear_test(settings, shape, tmp_path / "short")
     assert result.steady
     assert result.summary.sigma_mean_kpa == pytest.approx(100.0, rel=0.05)
+
+
+def _platen_force_excursion(run_dir):
+    """How far each step's platen force strays from its target at the shear stage's thermo rows: the mean of
+    |F / F_target - 1| (the first and last rows, read when a run starts, left out)."""
+    from odec.liggghts.parsers import parse_log_thermo
+
+    shear = max((block for block in parse_log_thermo(run_dir / "log.liggghts") if "disp" in block.columns), key=len)
+    ratio = (shear["fplaten"] / shear["ftarget"]).to_numpy()[1:-1]
+    return float(np.abs(ratio - 1.0).mean())
+
+
+@pytest.mark.liggghts
+def test_a_servo_on_the_moving_mean_of_the_platen_force_stops_its_chatter(tmp_path):
+    """On the dissertation's soft linear contacts the servo on each step's platen force chatters: sampled during
+    the shear, the force is far from its target (measured: pulling, at -0.6 to -0.1 of it, the viscous part of
+    the contacts as the platen jerks up). Read over a 50-step moving mean, the same servo holds each step's force
+    at its target (docs/validation/servo/)."""
+    fields = {**get_protocol("dissertation").settings_for(2), "grains": 300, "box_length_mm": 9.0}
+    settings = ShearSettings(dimension=2, protocol="dissertation", sigma_kpa=50.0, seed=2,
+                             shear_displacement_mm=0.3, **{**fields, "servo_window_steps": 1})
+    shape, _ = load_shape("discs", dimension=2)
+    each_step = run_shear_test(settings, shape, tmp_path / "each-step")
+    windowed = run_shear_test(replace(settings, servo_window_steps=50), shape, tmp_path / "window")
+    assert "servo_force" in (windowed.run_dir / "in.shear").read_text()
+    assert "servo_force" not in (each_step.run_dir / "in.shear").read_text()
+    assert windowed.steady and windowed.summary.sigma_mean_kpa == pytest.approx(50.0, rel=0.01)
+    assert _platen_force_excursion(each_step.run_dir) > 0.5  # chatter
+    assert _platen_force_excursion(windowed.run_dir) < 0.05

@@ -33,6 +33,14 @@ WALL_STIFFNESS_FACTOR = 40.0
 # platen force chattered between 2 and 4 times its target and the Daytona samples never consolidated. It keeps
 # 10 x the grain contact (the servo was steady there, and held sigma within 1-2 % while shearing).
 PLATEN_STIFFNESS_FACTOR = 10.0
+# The quasi-2D layer's servo reads the platen force's moving mean over this many steps (servo_window_steps): read
+# each step, on these soft contacts, the force chattered between nothing and 3-4 times its target and the
+# saturating servo held the mean 1-3 % high in long layers at 50 kPa. Measured on table 7.1's grid
+# (docs/validation/servo/): sigma within 0.5 % instead of 1.2 %, the angles within their scatter (Daytona -1.6,
+# discs -0.2 degrees). 50 steps is about 0.7 of the period of the lightest grain's contact with the platen. The 3D
+# box's servo reads each step's force: there it stays within 1 % of its target on spheres and about +-40 % on the
+# Daytona clumps, and table 7.2's means hold their targets within 0.7 %.
+SERVO_WINDOW_2D = 50
 # Shear speed: the dissertation's "5e-3 m/step" has no physical time. An inertial number of 4e-3 is quasi-static
 # (mu(I) = mu_s + b I with b of order 1 adds well under a degree); the validation page shows it against 2e-3 and
 # 8e-3.
@@ -301,7 +309,7 @@ PROTOCOLS = {
             # with the test's friction gives the loosest random packing of this pluviation
             3: {**_das_linear(DAS_3D_PARTICLE_STIFFNESS), "grains": 800, "box_length_mm": 4.0, "box_width_mm": 4.0},
             2: {**_das_linear(DAS_2D_PARTICLE_STIFFNESS), "stiffness_per_layer_width": True,
-                "grains": 416, "box_length_mm": 12.0},
+                "grains": 416, "box_length_mm": 12.0, "servo_window_steps": SERVO_WINDOW_2D},
         },
         # spheres and discs are generated as Das generated them, grown in place at his void ratios (L1089: e = 0.45
         # in 3D; L1033: 0.30 in 2D); docs/validation/generation/ measures it against settling
