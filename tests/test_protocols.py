@@ -51,12 +51,17 @@ def test_dissertation_protocol_states_chapter_7():
     assert s2["servo_window_steps"] == 50 and "servo_window_steps" not in s3
 
 
-def test_the_servo_study_is_table_7_1_under_the_protocol_as_it_is_and_table_7_1_pins_its_committed_servo():
-    t71 = {r.label: r for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_1.toml"))}
-    window = {r.label: r for r in plan_campaign(load_campaign(REPO / "workflows" / "servo" / "table7_1-window.toml"))}
-    assert set(t71) == set(window)
-    for label, run in t71.items():
-        assert run.settings.servo_window_steps == 1 and window[label].settings.servo_window_steps == 50
+@pytest.mark.parametrize("study, grid, materials, committed_window", [
+    ("table7_1-window.toml", "table7_1.toml", {"daytona", "discs"}, 1),  # table 7.1 pins its committed servo
+    ("table7_2-daytona-window.toml", "table7_2.toml", {"daytona"}, None),
+])
+def test_the_servo_studies_differ_from_the_dissertation_grids_in_the_servo_alone(study, grid, materials,
+                                                                               committed_window):
+    committed = {r.label: r for r in plan_campaign(load_campaign(REPO / "workflows" / grid)) if r.material in materials}
+    window = {r.label: r for r in plan_campaign(load_campaign(REPO / "workflows" / "servo" / study))}
+    assert set(committed) == set(window)
+    for label, run in committed.items():
+        assert run.settings.servo_window_steps == committed_window and window[label].settings.servo_window_steps == 50
         assert replace(run.settings, servo_window_steps=50) == window[label].settings, label
 
 
