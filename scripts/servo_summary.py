@@ -1,8 +1,8 @@
 """Rewrite the tables of the servo study (docs/validation/servo/README.md, between its ``<!-- servo -->`` and
-``<!-- servo-1664 -->`` markers) from the committed tables: table 7.1's grid as committed (the servo on each step's
-platen force) beside the same grid with the servo on the force's moving mean (servo/table7_1-window/), and the
-1664-grain Daytona 2D tests at 50 kPa of the size study (rev/daytona-2d/) beside their windowed runs
-(servo/daytona-2d-1664g-window/).
+``<!-- servo-1664 -->`` markers) from the committed tables: the dissertation grids as committed (the servo on each
+step's platen force: table 7.1, and table 7.2's Daytona) beside the same grids with the servo on the force's moving
+mean (servo/table7_1-window/, servo/table7_2-daytona-window/), and the 1664-grain Daytona 2D tests at 50 kPa of the
+size study (rev/daytona-2d/) beside their windowed runs (servo/daytona-2d-1664g-window/).
 
     .venv/bin/python scripts/servo_summary.py
 
@@ -21,7 +21,11 @@ from summary_tables import phi_cell, reached_cell, replace_marked  # noqa: E402 
 
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "servo" / "README.md"
-GRIDS = (("each step's force", VALIDATION / "table7_1"), ("50-step mean", VALIDATION / "servo" / "table7_1-window"))
+# per grid: its name, then (the servo it read, its committed folder) for each servo
+GRIDS = (("table 7.1 (2D)", (("each step's force", VALIDATION / "table7_1"),
+                             ("50-step mean", VALIDATION / "servo" / "table7_1-window"))),
+         ("table 7.2 (3D)", (("each step's force", VALIDATION / "table7_2"),
+                             ("50-step mean", VALIDATION / "servo" / "table7_2-daytona-window"))))
 LAYERS = (("each step's force", VALIDATION / "rev" / "daytona-2d"),
           ("50-step mean", VALIDATION / "servo" / "daytona-2d-1664g-window"))
 LAYER_LABELS = "daytona-2d-1664g-50kPa-a"
@@ -33,21 +37,23 @@ def _sigma_range(results):
 
 
 def grid_table():
-    """Table 7.1's angles under either servo, as a list of lines."""
-    lines = ["| material | servo reads | tests | φ peak (°, mean ± 95 % CI) | per assembly (°) | φ residual (°) "
+    """The dissertation grids' angles under either servo, as a list of lines (the windowed grids' materials only)."""
+    lines = ["| grid | material | servo reads | tests | φ peak (°, mean ± 95 % CI) | per assembly (°) | φ residual (°) "
              "| σ off its target (%) | rejected | peaks not reached | LIGGGHTS s per test |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    tables = [(servo, pd.read_csv(folder / "angles.csv").set_index("material"), pd.read_csv(folder / "results.csv"))
-              for servo, folder in GRIDS if (folder / "angles.csv").exists()]
-    for material in ("daytona", "discs"):
-        for servo, angles, results in tables:
-            if material not in angles.index:
-                continue
-            row, runs = angles.loc[material], results[results["material"] == material]
-            lines.append(f"| {material} | {servo} | {row.tests} of {row.tests_planned} | {phi_cell(row)} | "
-                         f"{row.per_assembly_phi_peak_deg} | {row.phi_residual_mean_deg:.1f} | "
-                         f"{_sigma_range(runs)} | {row.tests_rejected} | {row.peaks_not_reached} | "
-                         f"{runs['liggghts_seconds'].mean():.0f} |")
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for grid, servos in GRIDS:
+        tables = [(servo, pd.read_csv(folder / "angles.csv").set_index("material"),
+                   pd.read_csv(folder / "results.csv")) for servo, folder in servos if (folder / "angles.csv").exists()]
+        if len(tables) < 2:
+            lines.append(f"| {grid} | | 50-step mean | not run yet | | | | | | | |")
+            continue
+        for material in tables[-1][1].index:
+            for servo, angles, results in tables:
+                row, runs = angles.loc[material], results[results["material"] == material]
+                lines.append(f"| {grid} | {material} | {servo} | {row.tests} of {row.tests_planned} | "
+                             f"{phi_cell(row)} | {row.per_assembly_phi_peak_deg} | {row.phi_residual_mean_deg:.1f} | "
+                             f"{_sigma_range(runs)} | {row.tests_rejected} | {row.peaks_not_reached} | "
+                             f"{runs['liggghts_seconds'].mean():.0f} |")
     return lines
 
 
