@@ -39,7 +39,8 @@ PLATEN_STIFFNESS_FACTOR = 10.0
 # (docs/validation/servo/): sigma within 0.5 % instead of 1.2 %, the angles within their scatter (Daytona -1.6,
 # discs -0.2 degrees). 50 steps is about 0.7 of the period of the lightest grain's contact with the platen. The 3D
 # box's servo reads each step's force: there it stays within 1 % of its target on spheres and about +-40 % on the
-# Daytona clumps, and table 7.2's means hold their targets within 0.7 %.
+# Daytona clumps, table 7.2's means hold their targets within 0.7 %, and its Daytona grid under the moving mean
+# gives the same angle (45.6 +- 4.3 against 45.4 +- 3.2 degrees).
 SERVO_WINDOW_2D = 50
 # Shear speed: the dissertation's "5e-3 m/step" has no physical time. An inertial number of 4e-3 is quasi-static
 # (mu(I) = mu_s + b I with b of order 1 adds well under a degree); the validation page shows it against 2e-3 and
