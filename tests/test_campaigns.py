@@ -428,17 +428,16 @@ def test_the_report_says_which_samples_fall_short_of_astm_d3080_and_how(tmp_path
 
 
 def test_runs_start_costliest_first_or_assembly_by_assembly():
-    from odec.campaigns.runner import run_order
-    from odec.shear.executor import estimated_cost
+    from odec.shear.executor import estimated_cost, start_order
 
     runs = plan_campaign(load_campaign(REPO / "workflows" / "table7_2.toml"))
-    by_cost = run_order(runs)
+    by_cost = start_order(runs)
     assert sorted(map(estimated_cost, by_cost), reverse=True) == [estimated_cost(r) for r in by_cost]
     assert by_cost[0].material == "daytona" and by_cost[-1].material == "spheres"
-    by_assembly = run_order(runs, "assembly")
+    by_assembly = start_order(runs, "assembly")
     assert [r.assembly for r in by_assembly] == sorted(r.assembly for r in runs)
     first = [r for r in by_assembly if r.assembly == 1]
     assert [r.material for r in first] == ["daytona"] * 3 + ["spheres"] * 3  # the costliest first within it
     assert sorted(r.key for r in by_assembly) == sorted(r.key for r in runs)
     with pytest.raises(InputError, match="run order must be one of cost, assembly"):
-        run_order(runs, "random")
+        start_order(runs, "random")

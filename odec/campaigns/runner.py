@@ -143,30 +143,6 @@ def _write_plan(campaign, runs):
                                           "runs": [r.describe() for r in runs]})
 
 
-RUN_ORDERS = ("cost", "assembly")
-
-
-def run_order(runs, order="cost"):
-    """The order in which runs start: "cost", the costliest first (`odec.shear.executor.estimated_cost`), so that
-    the last one does not run alone; "assembly", assembly by assembly (all of assembly 1's, costliest first, then
-    assembly 2's, ...), so that a campaign stopped early holds whole envelopes of its first assemblies.
-
-    Parameters
-    ----------
-    runs : list of PlannedRun
-    order : {"cost", "assembly"}
-
-    Returns
-    -------
-    list of PlannedRun
-    """
-    if order not in RUN_ORDERS:
-        raise InputError(f"run order must be one of {', '.join(RUN_ORDERS)}, got {order!r}")
-    if order == "assembly":
-        return sorted(runs, key=lambda run: (run.assembly, -tests_executor.estimated_cost(run)))
-    return sorted(runs, key=tests_executor.estimated_cost, reverse=True)
-
-
 def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, progress=True, stream=None,
                  remote=None, recorded=None, order="cost"):
     """Run every run that is not done, locally or on SLURM.
@@ -194,7 +170,8 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
         Recorded results of runs whose folders are gone (`odec.campaigns.recorded.read_recorded`): those runs are
         not run again and enter the results table from their rows.
     order : {"cost", "assembly"}, optional
-        The order in which runs start (`run_order`): the costliest first, or assembly by assembly.
+        The order in which runs start (`odec.shear.executor.start_order`): the costliest first, or assembly by
+        assembly.
 
     Returns
     -------
@@ -209,7 +186,7 @@ def run_campaign(campaign, runs, *, workers=None, executor=None, profile=None, p
     stream = stream or sys.stderr
     _write_plan(campaign, runs)
     states = with_recorded(survey(campaign, runs), recorded or {})
-    todo = run_order([s.run for s in states if s.status not in (DONE, RUNNING)], order)
+    todo = tests_executor.start_order([s.run for s in states if s.status not in (DONE, RUNNING)], order)
     busy = [s.run.label for s in states if s.status == RUNNING]
     done = sum(s.status == DONE for s in states)
     taken = sum(is_recorded(s) for s in states)

@@ -236,6 +236,30 @@ def estimated_cost(run):
     return run.settings.grains * spheres * derived.shear_steps
 
 
+RUN_ORDERS = ("cost", "assembly")
+
+
+def start_order(runs, order="cost"):
+    """The order in which runs start: "cost", the costliest first (`estimated_cost`), so that the last one does not
+    run alone; "assembly", assembly by assembly (all of assembly 1's, costliest first, then assembly 2's, ...; for
+    a campaign's runs), so that a campaign stopped early holds whole envelopes of its first assemblies.
+
+    Parameters
+    ----------
+    runs : list of RunSpec or PlannedRun
+    order : {"cost", "assembly"}
+
+    Returns
+    -------
+    list
+    """
+    if order not in RUN_ORDERS:
+        raise InputError(f"run order must be one of {', '.join(RUN_ORDERS)}, got {order!r}")
+    if order == "assembly":
+        return sorted(runs, key=lambda run: (run.assembly, -estimated_cost(run)))
+    return sorted(runs, key=estimated_cost, reverse=True)
+
+
 def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=None, stream=None, name="odec",
                 keep_order=False):
     """Run every test of ``runs`` that is not done (or running in another process), the longest first (or in the
@@ -273,7 +297,7 @@ def execute_all(runs, base, *, workers=None, profile=None, timeout=None, board=N
     states = {run.key: state for run, state in zip(runs, survey(runs, base))}
     todo = [run for run in runs if states[run.key].status not in (DONE, RUNNING)]
     if not keep_order:
-        todo.sort(key=estimated_cost, reverse=True)
+        todo = start_order(todo)
     done = sum(state.status == DONE for state in states.values())
     if done and stream is not None:  # a command given again resumes: say so
         print(f"{name}: {done} of {len(runs)} tests already done in {base}, {len(todo)} to run", file=stream,
