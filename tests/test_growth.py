@@ -39,9 +39,9 @@ def test_growth_replaces_the_settling_and_inserts_the_grains_small():
     assert "generation_void_ratio" not in settled.as_dict()  # settled runs keep their keys
 
 
-def test_growth_refuses_clumps_a_target_void_ratio_and_a_sample_too_loose_for_the_box():
-    daytona, _ = load_shape("daytona-beach-2d-2", dimension=2)
-    with pytest.raises(InputError, match="spheres and discs only, not for the clumps of 'daytona-beach-2d-2'"):
+def test_growth_refuses_2d_clumps_a_target_void_ratio_and_a_sample_too_loose_for_the_box():
+    daytona, _ = load_shape("daytona-beach-2d-2", dimension=2)  # 3D clumps are converted (test_conversion.py)
+    with pytest.raises(InputError, match="clumps of 'daytona-beach-2d-2' in the quasi-2D layer"):
         make_input_set(ShearSettings(**SMALL_2D, generation_void_ratio=0.3), daytona)
     with pytest.raises(InputError, match="target_void_ratio .* or generation_void_ratio .* not both"):
         ShearSettings(**SMALL_2D, generation_void_ratio=0.3, target_void_ratio=0.25)

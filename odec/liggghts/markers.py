@@ -9,6 +9,9 @@ The scripts in ``liggghts_templates/`` print, besides LIGGGHTS' own output:
   it consolidated at and the void ratio it reached), and ``ODEC_DENSIFIED`` when that preparation ended;
 - ``ODEC_GROWN e=.. target=.. zlid=.. flid=.. scale=..``: the generation by growth ended (the void ratio under the
   lid with the grains at their final size, the lid's height and force, the growth factor reached);
+- ``ODEC_CONVERTED atoms=..``, ``ODEC_CONVERSION_RELAXED ...`` and ``ODEC_CONVERSION_UNLOADED unloaded=0|1 flid=..
+  ftarget=.. zlid=.. ke=..``: the shape conversion of grown spheres into clumps (the sub-spheres inserted; the
+  overlaps relaxed under the lid; the lid's unloading to the test's normal force ended, at it or not);
 - ``ODEC_SHEAR_STOPPED early=0|1 travelled=..``: a shear that stops after its peak ended, early or at its full
   displacement;
 - ``ODEC_RUN_COMPLETE inserted=.. atoms=.. lost=.. ...``: the sentinel, the script's last line.
@@ -29,6 +32,7 @@ CONSOLIDATED = re.compile(r"^ODEC_CONSOLIDATED (.*)$")
 DENSITY = re.compile(r"^ODEC_DENSI(?:TY|FIED) (.*)$")
 SHEAR_STOPPED = re.compile(r"^ODEC_SHEAR_STOPPED (.*)$")
 GROWN = re.compile(r"^ODEC_GROWN (.*)$")
+CONVERSION = re.compile(r"^ODEC_CONVER(TED|SION_RELAXED|SION_UNLOADED) (.*)$")
 INSERTED = re.compile(r"inserted (\d+) particle templates")
 FIELD = re.compile(r"(\w+)=(\S+)")
 
@@ -61,7 +65,8 @@ class ScreenRecord:
     the fields of each ``ODEC_CONSOLIDATED``; ``inserted``: the counts of each insertion; ``sentinel``: the
     sentinel's fields, or None when it was never printed; ``densification``: the fields of each ``ODEC_DENSITY``
     and ``ODEC_DENSIFIED`` line, in order; ``shear_stop``: the fields of ``ODEC_SHEAR_STOPPED``, or None;
-    ``grown``: the fields of ``ODEC_GROWN``, or None.
+    ``grown``: the fields of ``ODEC_GROWN``, or None; ``conversion``: the fields of the shape conversion's lines
+    by step (``converted``, ``relaxed``, ``unloaded``), empty for a test without one.
     """
 
     errors: tuple = ()
@@ -73,6 +78,7 @@ class ScreenRecord:
     densification: tuple = ()
     shear_stop: dict | None = None
     grown: dict | None = None
+    conversion: dict = field(default_factory=dict)
 
     @property
     def complete(self):
@@ -109,7 +115,7 @@ def parse_screen(text):
     ('ERROR: Lost atoms: original 800 current 799',)
     """
     errors, stages, consolidations, inserted, sentinel, densification, shear_stop = [], [], [], [], None, [], None
-    grown = None
+    grown, conversion = None, {}
     for line in text.splitlines():
         if line.lstrip().startswith("ERROR"):
             errors.append(line.strip())
@@ -137,8 +143,14 @@ def parse_screen(text):
         if match:
             grown = fields_of(match.group(1))
             continue
+        match = CONVERSION.match(line)
+        if match:
+            step = {"TED": "converted", "SION_RELAXED": "relaxed", "SION_UNLOADED": "unloaded"}[match.group(1)]
+            conversion[step] = fields_of(match.group(2))
+            continue
         match = INSERTED.search(line)
         if match:
             inserted.append(int(match.group(1)))
     return ScreenRecord(tuple(errors), tuple(stages), tuple(consolidations), tuple(inserted), sentinel,
-                        densification=tuple(densification), shear_stop=shear_stop, grown=grown)
+                        densification=tuple(densification), shear_stop=shear_stop, grown=grown,
+                        conversion=conversion)

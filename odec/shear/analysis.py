@@ -364,6 +364,72 @@ def grain_ids(atoms):
     return atoms["mol"].to_numpy() if "mol" in atoms else atoms["id"].to_numpy()
 
 
+@dataclass(frozen=True)
+class Interpenetration:
+    """How deeply the grains of a frame overlap one another, sphere by sphere (pure geometry, from positions).
+
+    ``contacts_per_grain``: median number of overlapping sphere pairs between a grain and the others (a sphere of
+    one clump touching a sphere of another counts once); ``depth_median``, ``depth_p90`` and ``depth_max``: overlap
+    depth r_i + r_j - |x_i - x_j| over the smaller radius, for those pairs; ``deep_fraction``: the share of pairs
+    deeper than half the smaller radius."""
+
+    contacts_per_grain: float
+    depth_median: float
+    depth_p90: float
+    depth_max: float
+    deep_fraction: float
+
+
+def interpenetration(atoms):
+    """Sphere-by-sphere overlaps between different grains of a ``dump custom`` frame (`Interpenetration`).
+
+    A sample made by DEM contacts overlaps its grains by a small fraction of a sphere's radius; grains that were
+    placed into one another (a clump replacing a sphere in a dense packing) stay tangled, with many deep overlaps.
+
+    Parameters
+    ----------
+    atoms : pandas.DataFrame
+        ``x y z radius`` (m) and ``mol`` for clumps (else each sphere is a grain).
+
+    Returns
+    -------
+    Interpenetration
+
+    Raises
+    ------
+    ParseError
+        When no two grains overlap.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> atoms = pd.DataFrame({"mol": [1, 1, 2], "radius": 1e-4, "x": [0.0, 1e-4, 3e-4], "y": 0.0, "z": 0.0})
+    >>> state = interpenetration(atoms)
+    >>> state.contacts_per_grain, round(state.depth_max, 3), state.deep_fraction
+    (1.0, 0.0, 0.0)
+    >>> round(interpenetration(atoms.assign(x=[0.0, 1e-4, 2.5e-4])).depth_max, 3)
+    0.5
+    """
+    from scipy.spatial import cKDTree
+
+    grain = grain_ids(atoms)
+    x = atoms[["x", "y", "z"]].to_numpy(dtype=float)
+    r = atoms["radius"].to_numpy(dtype=float)
+    pairs = cKDTree(x).query_pairs(2.0 * float(r.max()) * (1.0 + 1e-9), output_type="ndarray")
+    i, j = (pairs[:, 0], pairs[:, 1]) if len(pairs) else (np.array([], int), np.array([], int))
+    depth = r[i] + r[j] - np.linalg.norm(x[i] - x[j], axis=1)
+    touching = (depth >= 0.0) & (grain[i] != grain[j])
+    if not touching.any():
+        raise ParseError("no two grains of the frame overlap")
+    i, j = i[touching], j[touching]
+    relative = depth[touching] / np.minimum(r[i], r[j])
+    _, index = np.unique(grain, return_inverse=True)
+    per_grain = np.bincount(np.concatenate([index[i], index[j]]), minlength=index.max() + 1)
+    return Interpenetration(float(np.median(per_grain)), float(np.median(relative)),
+                            float(np.quantile(relative, 0.9)), float(relative.max()),
+                            float(np.mean(relative > 0.5)))
+
+
 def packing_state(atoms, pairs, *, sample_volume_m3, solid_volume_m3):
     """Void ratio ``V_voids / V_solid`` and coordination number ``2 * distinct grain pairs / grains``.
 

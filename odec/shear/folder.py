@@ -414,6 +414,8 @@ class RunFolder:
         if inserted != wanted:
             raise LiggghtsRunError(f"inserted only {inserted} of {wanted} grains (the insertion region was too "
                                    f"full)", run_dir)
+        if "conv_dt" in params["liggghts_variables"]:
+            _check_conversion(screen, wanted, run_dir)
         v = params["liggghts_variables"]
         L, W, zbot = v["L"], v["W"], v["zbot"]
         raw = parse_fix_print(run_dir / "shear.txt")
@@ -459,6 +461,16 @@ class RunFolder:
                                steady=screen.test_consolidation_steady,
                                void_ratio_target=params["settings"].get("target_void_ratio"),
                                void_ratio_generated=_generated_void_ratio(screen, params, run_dir))
+
+
+def _check_conversion(screen, grains, run_dir):
+    """A shape conversion must have replaced every grown sphere by one clump, and have said it unloaded the lid."""
+    clumps = screen.inserted[1:]
+    if len(clumps) != grains or any(count != 1 for count in clumps):
+        raise LiggghtsRunError(f"the shape conversion inserted {sum(clumps)} clumps in {len(clumps)} insertions, "
+                               f"not one for each of the {grains} grown spheres", run_dir)
+    if "unloaded" not in screen.conversion:
+        raise ParseError(f"{run_dir}: a shape conversion never said it unloaded its lid")
 
 
 def _generated_void_ratio(screen, params, run_dir):

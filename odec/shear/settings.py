@@ -243,7 +243,8 @@ class ShearSettings:
         derived="none: the grains settle under gravity",
         help="generate the sample at this void ratio (quasi-2D: of areas) by growing the grains in place, at "
              "preparation_friction, in the box closed at the height that gives it (PFC's radius expansion, as the "
-             "dissertation generated its samples); spheres and discs only")
+             "dissertation generated its samples); 3D clumps grow as spheres of their size, each then replaced by "
+             "its clump at a random orientation (the dissertation's shape conversion); not for quasi-2D clumps")
     stop_after_peak: bool = _setting(
         False, kind=bool, option="--stop-after-peak", table="loading",
         help="end the shear once the peak has passed: when the shear stress (mean over 1/40 of the path) has not "

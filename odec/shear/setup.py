@@ -81,6 +81,18 @@ GROWTH_START_SCALE = {3: 0.7, 2: 0.6}
 GROWTH_FILL = 0.9
 GROWTH_CHUNKS = 40
 GROWTH_EVERY = 10
+# Shape conversion (convert.in, clumps with a generation void ratio): Das generated spheres at his void ratio and
+# replaced each by a randomly oriented clump of the same size (the shape conversion of Ashmawy et al. 2003,
+# dissertation chapters 2 and 7.3). Each grown sphere's clump is inserted with its centre of mass within
+# CONVERSION_REGION_FRACTION of D50 of the sphere's centre, then the sample relaxes its overlaps under the lid.
+CONVERSION_REGION_FRACTION = 1e-3
+CONVERSION_PENALTY_OMEGA_DT = 0.2
+CONVERSION_DAMPING_STEPS = (5.0, 50.0)  # of the test's time step: the relaxation's, the unloading's
+CONVERSION_STEP_FRACTION = 0.1
+# steps (of the shorter time step) to relax the overlaps in the penalty box, and per chunk of the lid's unloading
+# (at most CONVERSION_UNLOAD_CHUNKS chunks)
+CONVERSION_STEPS = (3000, 500)
+CONVERSION_UNLOAD_CHUNKS = 100
 
 
 def rayleigh_time(radius_m, density, youngs_modulus_pa, poisson_ratio):
@@ -584,8 +596,11 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         params["servo_window"] = settings.servo_window_steps
     if settings.generation_void_ratio is not None:  # likewise
         params.update(_growth_variables(settings, shape, d, L, W, params))
+    converts = converts_shape(settings, shape)
+    if converts:
+        params.update(_conversion_variables(settings, shape, d, params))
     files = {
-        "in.shear": _script(settings, own_criterion_window=criterion_window > 1),
+        "in.shear": _script(settings, own_criterion_window=criterion_window > 1, converts=converts),
         "params.in": "# odec: parameters of this run (SI units). Generated; edit in.shear's logic, not these.\n"
         + _variables(params),
         "contact.in": _contact_text(settings, shape),
@@ -594,7 +609,11 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         **({"density.in": template_text("density.in")} if settings.target_void_ratio is not None else {}),
         **({"shear_stop.in": template_text("shear_stop.in")} if settings.stop_after_peak else {}),
         **({"grow.in": template_text("grow.in")} if settings.generation_void_ratio is not None else {}),
-        "particles.in": _particles_text(settings, shape, seeds, scale=params.get("grow_scale", 1.0)),
+        # a shape conversion grows spheres of the grains' sizes first, then replaces them (convert.in)
+        "particles.in": (_particles_text(settings, GrainShape.sphere(), _sphere_seeds(settings, seeds),
+                                         scale=params["grow_scale"]) if converts else
+                         _particles_text(settings, shape, seeds, scale=params.get("grow_scale", 1.0))),
+        **({"convert.in": _conversion_text(settings, shape, _conversion_seeds(settings, shape))} if converts else {}),
         "platen.stl": stl.format_ascii_stl(stl.plate(-L / 2, L / 2, -W / 2, W / 2, 0.0), "platen"),
         "walls.in": _walls_text(two_d),
     }
@@ -647,7 +666,7 @@ def _criterion_window(history_every, cons_chunk):
     return int(math.ceil(cons_chunk / history_every))
 
 
-def _script(settings, *, own_criterion_window=False):
+def _script(settings, *, own_criterion_window=False, converts=False):
     """The main script: the template, with the densification stage (``density.in``) after the preparation's
     consolidation when the test has a target void ratio, the shear in chunks that stop after the peak
     (``shear_stop.in``) when it asks for that, and the consolidation criterion averaged over a window of its own
@@ -670,8 +689,14 @@ def _script(settings, *, own_criterion_window=False):
         settle = script[start:script.index(last, start) + len(last)]
         if settle.count("\n") != 5:
             raise RuntimeError("shear3d.in: the settle stage is not the five lines grow.in replaces")
+        if converts:  # convert.in leaves its lid on as the platen, loaded: the approach finds it so
+            platen = script.index(_one_line(script, "fix             platen all mesh/surface/stress file platen.stl"))
+            end = script.index("\n", script.index("reference_point", platen)) + 1
+            script = script[:platen] + "# (odec: the platen is convert.in's lid)\n" + script[end:]
         script = script.replace(settle, "# ---- generation: grains grow in place under a lid (grow.in) ----\n"
-                                        "include         grow.in\n")
+                                        "include         grow.in\n"
+                                + ("# ---- shape conversion: each grown sphere becomes a clump (convert.in) ----\n"
+                                   "include         convert.in\n" if converts else ""))
     return script
 
 
@@ -730,12 +755,14 @@ _SETTLE_HINT = (", or let the grains settle under gravity (--generation-void-rat
 
 def _growth_variables(settings, shape, derived, length_m, width_m, params):
     """The LIGGGHTS variables of the generation by growth (grow.in), and the insertion region below the lid's
-    expected height; refuses clumps and void ratios the box cannot hold."""
-    if not shape.is_sphere:
-        raise InputError(f"generation_void_ratio grows the grains in place, which LIGGGHTS can do for spheres and "
-                         f"discs only, not for the clumps of {shape.name!r}; use target_void_ratio (densifies a "
-                         f"settled sample) or leave both out")
+    expected height; refuses void ratios the box cannot hold, and clumps in the quasi-2D layer. Clumps in 3D grow
+    as spheres of their equivalent diameter and are then converted (`_conversion_text`)."""
     two_d = settings.dimension == 2
+    if not shape.is_sphere and two_d:
+        raise InputError(f"generation_void_ratio with the clumps of {shape.name!r} in the quasi-2D layer: the shape "
+                         f"conversion replaces each grown disc by a clump at a random orientation, which LIGGGHTS "
+                         f"inserts in the layer only in the template's own orientation; let the clumps settle "
+                         f"(leave generation_void_ratio out) or use target_void_ratio")
     e = float(settings.generation_void_ratio)
     solid, span = _expected_solid(settings, shape, derived, length_m, width_m)
     height = solid * (1.0 + e) / span
@@ -755,6 +782,210 @@ def _growth_variables(settings, shape, derived, length_m, width_m, params):
             "gen_solid_factor": (math.pi if two_d else 4.0 * math.pi / 3.0) / scale ** power, "gen_span": span,
             "grow_scale": scale, "grow_end": 1.0 / scale, "grow_every": GROWTH_EVERY, "grow_chunks": GROWTH_CHUNKS,
             "grow_chunk_steps": chunk_steps, "grow_relax_steps": max(200, GROWTH_CHUNKS * chunk_steps // 4)}
+
+
+def converts_shape(settings, shape):
+    """Whether the test generates its sample by Das's shape conversion: clumps with a generation void ratio.
+
+    Parameters
+    ----------
+    settings : ShearSettings
+    shape : GrainShape or GrainMixture
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> converts_shape(ShearSettings(generation_void_ratio=0.45), GrainShape.sphere())
+    False
+    """
+    return settings.generation_void_ratio is not None and not shape.is_sphere
+
+
+def _depth(depth):
+    """A LIGGGHTS formula: how deep (m) a sub-sphere has crossed a penalty wall, ``depth`` when positive, else 0."""
+    return f"(({depth})*(({depth})>0))"
+
+
+def _conversion_variables(settings, shape, derived, params):
+    """The LIGGGHTS variables of a shape conversion (convert.in): the insertion regions' radius, and the penalty
+    stiffness, damping and steps of the relaxation. Stiffness and damping come from the lightest clump and the time
+    step, so that both are resolved for any contact law: the penalty's period is 2 pi / CONVERSION_PENALTY_OMEGA_DT
+    steps, the damping's time CONVERSION_DAMPING_STEPS steps (per sub-sphere: the clump's share)."""
+    templates = _templates(settings, shape)
+    lightest = min(settings.density * shape.members[i].volume * size ** 3 for i, size, _ in templates)
+    spheres = max(len(shape.members[i].radii) for i, _, _ in templates)
+    dt = derived.timestep_s
+    return {"conv_rreg": CONVERSION_REGION_FRACTION * settings.gradation.d50_mm * 1e-3,
+            "conv_dt": CONVERSION_STEP_FRACTION * dt,
+            "conv_kpen": lightest * (CONVERSION_PENALTY_OMEGA_DT / (CONVERSION_STEP_FRACTION * dt)) ** 2,
+            "conv_gamma": lightest / (spheres * CONVERSION_DAMPING_STEPS[0] * dt),
+            "conv_gamma_unload": lightest / (spheres * CONVERSION_DAMPING_STEPS[1] * dt),
+            "conv_relax_steps": CONVERSION_STEPS[0], "conv_unload_chunk": CONVERSION_STEPS[1],
+            "conv_unload_chunks": CONVERSION_UNLOAD_CHUNKS}
+
+
+def _sphere_seeds(settings, seeds):
+    """The seeds of the spheres grown before a shape conversion: a template per size class, their distribution, and
+    the insertion's (the last of the test's seeds, as for every insertion)."""
+    n_classes = len(settings.gradation.sizes_mm)
+    return liggghts_seeds(settings.seed, len(seeds) + n_classes + 1)[len(seeds):] + [seeds[-1]]
+
+
+def _conversion_seeds(settings, shape):
+    """The seeds of a shape conversion: its clump templates, one distribution per size class, one per grain."""
+    n_templates = len(_templates(settings, shape))
+    n_classes = len({size for _, size, _ in _templates(settings, shape)})
+    first = n_templates + 2 + len(settings.gradation.sizes_mm) + 1
+    return liggghts_seeds(settings.seed, first + n_templates + n_classes + settings.grains)[first:]
+
+
+def _conversion_text(settings, shape, seeds):
+    """convert.in: Das's shape conversion of the spheres grown in place (grow.in) into clumps.
+
+    Each of the grown spheres (atom IDs 1..N, radii one of the size classes') is replaced by a clump of its size
+    class, drawn from the shapes with a share in that class, its centre of mass at the sphere's centre and at a
+    random orientation. ``seeds``: the clump templates', one per size class for the class distributions, then one
+    per grain.
+
+    A clump reaches beyond the sphere it replaces, through the box's walls where the sphere touched them, and the
+    mesh walls would push a sub-sphere whose centre lies beyond them further out. So while the clumps relax their
+    overlaps the mesh walls are off and penalty forces on every sub-sphere (``fix addforce``, one-sided, as stiff
+    as a contact the time step resolves) keep the sub-spheres inside the box and below the lid, under viscous
+    damping. The lid then goes and the sample expands, still damped, until it is at rest; the meshes return."""
+    templates = _templates(settings, shape)
+    files = _clump_files(shape)
+    sizes = sorted({size for _, size, _ in templates})
+    n = settings.grains
+    if len(seeds) != len(templates) + len(sizes) + n:
+        raise ValueError("conversion seeds: one per template, per size class and per grain")
+    rho = _liggghts_number(float(settings.density))
+    lines = [
+        "# odec: shape conversion (Das 2007, chapters 2 and 7.3; Ashmawy et al. 2003), included after grow.in.",
+        "# Each sphere grown in place is replaced by a clump of its size class at a random orientation, centre of",
+        "# mass at the sphere's centre; the clump's equivalent diameter is the sphere's, so the solid volume, and the",
+        "# void ratio of the generation, are kept. The clumps overlap where the spheres touched, and reach through",
+        "# the walls where the spheres touched them: they relax under viscous damping (conv_gamma per sub-sphere),",
+        "# held in the box and below the lid by one-sided penalty forces on every sub-sphere (conv_kpen), the mesh",
+        "# walls off (they would push a sub-sphere whose centre is beyond them further out). The lid then goes, the",
+        "# sample expands to rest, still damped, and the mesh walls return.",
+        'print           "ODEC_STAGE convert"',
+        "unfix           walls",
+        "compute         conv_r all property/atom radius",
+        "compute         conv_rmax all reduce max c_conv_r",
+        "thermo_style    custom step atoms v_ke_grains c_conv_rmax",
+        "thermo_modify   lost error norm no flush yes",
+        "run             0",
+    ]
+    names = []
+    for k, (i, size, _) in enumerate(templates):
+        member = shape.members[i]
+        name = f"ptc{k + 1}"
+        names.append((name, size))
+        mass = settings.density * member.volume * size ** 3
+        inertia = settings.density * member.inertia * size ** 5
+        tensor = " ".join(_liggghts_number(float(inertia[a, b])) for a, b in
+                          ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))
+        lines.append(
+            f"fix             {name} all particletemplate/multisphere {seeds[k]} atom_type 1 density constant "
+            f"{rho} nspheres {max(len(member.radii), 2)} ntry 100000 spheres file {files[i]} scale "
+            f"{_liggghts_number(float(size))} type {k + 1} mass {_liggghts_number(float(mass))} "
+            f"inertia_tensor {tensor} use_density")
+    for c, size in enumerate(sizes):
+        members = [(name, w) for (name, sz), (_, _, w) in zip(names, templates) if sz == size]
+        total = sum(w for _, w in members)
+        weights = " ".join(f"{name} {_liggghts_number(w / total)}" for name, w in members)
+        lines.append(f"fix             conv_class{c + 1} all particledistribution/discrete "
+                     f"{seeds[len(templates) + c]} {len(members)} {weights}")
+    lines.append("# one insertion per sphere, into a sphere of conv_rreg around its centre (volume_limit: LIGGGHTS "
+                 "refuses regions under 1e-10 m3 unless told); its size class from its radius")
+    cuts = [0.25 * (a + b) for a, b in zip(sizes[:-1], sizes[1:])]  # radius midway between two classes
+    seed_of = iter(seeds[len(templates) + len(sizes):])
+    for i in range(1, n + 1):
+        klass = "+".join(["1"] + [f"(c_conv_r[{i}]>{_liggghts_number(float(c))})" for c in cuts])
+        lines += [f"variable        conv_k equal {klass}",
+                  f"region          conv{i} sphere $(x[{i}]) $(y[{i}]) $(z[{i}]) ${{conv_rreg}} units box "
+                  f"volume_limit 1e-30",
+                  f"fix             conv{i} all insert/pack seed {next(seed_of)} distributiontemplate "
+                  f"conv_class${{conv_k}} insert_every once overlapcheck no all_in no orientation random "
+                  f"vel constant 0.0 0.0 0.0 particles_in_region 1 region conv{i} ntry_mc 1000"]
+    lines += ["thermo_style    custom step atoms v_ke_grains",
+              "uncompute       conv_rmax",
+              "delete_atoms    group all",
+              "unfix           integrate",
+              "uncompute       ke_sph",
+              "atom_modify     sort 0 0.0",
+              "fix             integrate all multisphere",
+              "compute         ke_ms all ke/multisphere",
+              "variable        ke_grains equal c_ke_ms",
+              'variable        dump_columns string "id mol type x y z vx vy vz radius"',
+              "run             1"]
+    lines += [f"unfix           conv{i}" for i in range(1, n + 1)]
+    lines += [
+        "variable        ninserted equal ${natoms}",
+        'print           "ODEC_CONVERTED atoms=${ninserted}"',
+        "# penalty walls (the box's sides, its bottom and the lid, each pushing a sub-sphere that crosses it back),",
+        "# viscous damping and a shorter time step: the deep overlaps give each clump many stiff contacts at once",
+        "timestep        ${conv_dt}",
+        "variable        conv_in_x atom ${conv_kpen}*(" + _depth("-0.5*${L}-x+c_conv_r") + "-"
+        + _depth("x+c_conv_r-0.5*${L}") + ")",
+        "variable        conv_in_y atom ${conv_kpen}*(" + _depth("-0.5*${W}-y+c_conv_r") + "-"
+        + _depth("y+c_conv_r-0.5*${W}") + ")",
+        "variable        conv_in_z atom ${conv_kpen}*(" + _depth("${zbot}-z+c_conv_r") + "-"
+        + _depth("z+c_conv_r-${zlid_now}") + ")",
+        "fix             conv_box all addforce v_conv_in_x v_conv_in_y v_conv_in_z",
+        "fix             conv_damp all viscous ${conv_gamma}",
+        "thermo_style    custom step atoms v_ke_grains",
+        "thermo_modify   lost error norm no flush yes",
+        "run             ${conv_relax_steps}",
+        "# the overlaps are relaxed and every sub-sphere is in the box: the mesh walls and the lid (the platen mesh)",
+        "# again, and lighter damping",
+        "unfix           conv_box",
+        "unfix           conv_damp",
+        "fix             conv_damp all viscous ${conv_gamma_unload}",
+        "fix             platen all mesh/surface/stress file platen.stl type 3 move 0.0 0.0 ${zlid_now} &",
+        "                reference_point 0.0 0.0 ${zlid_now}",
+        "fix             walls all wall/gran model ${wall_model} tangential history mesh n_meshes ${n_all_meshes} "
+        "meshes ${box_meshes} platen",
+        "variable        flid equal f_platen[3]",
+        "thermo_style    custom step atoms v_ke_grains v_flid",
+        "thermo_modify   lost error norm no flush yes",
+        "run             0",
+        'print           "ODEC_CONVERSION_RELAXED flid=${flid} ftarget=${ftarget} ke=${ke_grains}"',
+        "# the lid, servoed as the platen is (saturating at vservo), unloads the sample to the test's normal force,",
+        "# still damped; it stays on as the platen (the template's approach then finds it loaded)",
+        "variable        conv_ferr equal 1.0-f_platen[3]/v_ftarget",
+        "variable        conv_vz equal -${vservo}*${servo_gain}*v_conv_ferr/(1.0+abs(${servo_gain}*v_conv_ferr))",
+        "variable        conv_zero equal 0.0",
+        "fix             conv_lid_move all move/mesh mesh platen linear/variable v_conv_zero v_conv_zero v_conv_vz",
+        "# judged on the lid force's mean over each chunk (a run's first and last step read it twice)",
+        "fix             conv_favg all ave/time 1 ${conv_unload_chunk} ${conv_unload_chunk} f_platen[3]",
+        "variable        conv_unloaded equal abs(1.0-f_conv_favg/v_ftarget)<${force_tol}",
+        "variable        flid_avg equal f_conv_favg",
+        "thermo_style    custom step atoms v_ke_grains v_flid f_platen[9]",
+        "thermo_modify   lost error norm no flush yes",
+        "variable        conv_chunk loop ${conv_unload_chunks}",
+        "label           conv_unload",
+        "run             ${conv_unload_chunk}",
+        'if              "${conv_unloaded} == 1" then "jump SELF conv_unloaded"',
+        "next            conv_chunk",
+        "jump            SELF conv_unload",
+        "label           conv_unloaded",
+        "variable        conv_chunk delete",
+        'print           "ODEC_CONVERSION_UNLOADED unloaded=${conv_unloaded} flid=${flid_avg} ftarget=${ftarget} '
+        'zlid=$(f_platen[9]) ke=${ke_grains}"',
+        "unfix           conv_lid_move",
+        "unfix           conv_favg",
+        "unfix           conv_damp",
+        "uncompute       conv_r",
+        "timestep        ${dt}",
+        "thermo_style    custom step atoms v_ke_grains c_zmax_grains",
+        "thermo_modify   lost error norm no flush yes",
+        "run             0",
+    ]
+    return "\n".join(lines) + "\n"
 
 
 def _density_variables(settings, shape, derived, length_m, width_m):
