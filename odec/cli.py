@@ -150,32 +150,32 @@ def _d50_cu(args):
 def _sample_gradation(args):
     """``--sample`` without --d50-mm, --cu or --sizes-mm: the sample's own recorded D50 and Cu go into ``args``
     (the protocol then sizes the box for them). A sample without a recorded gradation keeps odec's defaults, and
-    the command says so."""
+    the command says so. Returns whether the sample's gradation was taken."""
     from .library.store import open_library
 
     if args.d50_mm is not None or args.cu is not None or args.sizes_mm:
         if args.sample_gradation:
             raise OdecError("--sample-gradation takes the sample's own D50 and Cu; do not give --d50-mm, --cu or "
                             "--sizes-mm with it")
-        return
+        return False
     with open_library(args.db, write=False) as library:
         row = library.sample(args.sample)
     if row["d50_mm"] is None or row["cu"] is None:
         if args.sample_gradation:
             raise OdecError(f"sample {row['name']!r} has no recorded D50 and Cu; give --d50-mm and --cu")
-        return
+        return False
     args.d50_mm, args.cu = row["d50_mm"], row["cu"]
-    args.gradation_from_sample = True
+    return True
 
 
-def _sample_settings(args):
-    """The settings of a ``--sample`` test; when the sample's own gradation makes them impossible (a protocol
-    whose box does not scale with D50, such as the dissertation's 4 x 4 mm for D50 0.375 mm), the error says
-    which gradation it was and how to give another."""
+def _sample_settings(args, *, gradation_from_sample):
+    """The settings of a ``--sample`` test; when the sample's own gradation (``gradation_from_sample``) makes them
+    impossible (a protocol whose box does not scale with D50, such as the dissertation's 4 x 4 mm for D50 0.375
+    mm), the error says which gradation it was and how to give another."""
     try:
         return _settings(args)
     except InputError as error:
-        if not getattr(args, "gradation_from_sample", False):
+        if not gradation_from_sample:
             raise
         raise InputError(f"{error} (with the sample's own gradation, D50 {args.d50_mm:g} mm and Cu {args.cu:g}, "
                          f"from the library; give --d50-mm and --cu for another, e.g. the dissertation's chapter 7 "
@@ -236,8 +236,8 @@ def cmd_shear(args):
 
     profile = _profile(args)  # the binary and the ranks checked before anything is written
     if args.sample:  # a library sample's clumps, drawn for the settings (its gradation)
-        _sample_gradation(args)
-        settings, shape = _library_shape(args, _sample_settings(args))
+        own = _sample_gradation(args)
+        settings, shape = _library_shape(args, _sample_settings(args, gradation_from_sample=own))
         source = None
     else:
         shape, source = load_shape(args.particles, dimension=args.dimension)

@@ -426,12 +426,12 @@ def test_a_sample_whose_own_gradation_the_protocol_box_cannot_hold_says_how_to_g
     ShapeLibrary(db).close()
     parse = cli.build_parser().parse_args
     args = parse(["shear", "--sample", "Daytona Beach", "--db", str(db), "--protocol", "dissertation", "-o", "unused"])
-    cli._sample_gradation(args)
+    assert cli._sample_gradation(args)  # the sample's own
     # the dissertation's 800 grains in its fixed 4 x 4 mm box, at the sample's own D50 of 0.13 mm
     with pytest.raises(cli.InputError, match=r"0.5 median grains.*own gradation, D50 0.13 mm and Cu 1.875.*"
                                              r"--d50-mm 0.375 --cu 1.5"):
-        cli._sample_settings(args)
+        cli._sample_settings(args, gradation_from_sample=True)
     args = parse(["shear", "--sample", "Daytona Beach", "--db", str(db), "--protocol", "dissertation",
                   "--d50-mm", "0.375", "--cu", "1.5", "-o", "unused"])
-    cli._sample_gradation(args)
-    assert cli._sample_settings(args).box_length_mm == 4.0
+    assert not cli._sample_gradation(args)
+    assert cli._sample_settings(args, gradation_from_sample=False).box_length_mm == 4.0
