@@ -84,10 +84,14 @@ GROWTH_EVERY = 10
 # Shape conversion (convert.in, clumps with a generation void ratio): Das generated spheres at his void ratio and
 # replaced each by a randomly oriented clump of the same size (the shape conversion of Ashmawy et al. 2003,
 # dissertation chapters 2 and 7.3). Each grown sphere's clump is inserted with its centre of mass within
-# CONVERSION_REGION_FRACTION of D50 of the sphere's centre, then the sample relaxes its overlaps under the lid.
+# CONVERSION_REGION_FRACTION of D50 of the sphere's centre. The overlaps then relax in a box of one-sided penalty
+# walls (period 2 pi / CONVERSION_PENALTY_OMEGA_DT steps), under viscous damping (a clump's velocity decays over
+# CONVERSION_DAMPING_STEPS of the test's steps), at CONVERSION_STEP_FRACTION of the test's time step: measured on 200
+# Daytona clumps, the test's own step lost grains within 20 steps of the conversion, the clumps having up to 340
+# overlapping sphere pairs each. The lid is then servoed down to the test's force.
 CONVERSION_REGION_FRACTION = 1e-3
 CONVERSION_PENALTY_OMEGA_DT = 0.2
-CONVERSION_DAMPING_STEPS = (5.0, 50.0)  # of the test's time step: the relaxation's, the unloading's
+CONVERSION_DAMPING_STEPS = (5.0, 50.0)  # the relaxation's, the unloading's
 CONVERSION_STEP_FRACTION = 0.1
 # steps (of the shorter time step) to relax the overlaps in the penalty box, and per chunk of the lid's unloading
 # (at most CONVERSION_UNLOAD_CHUNKS chunks)
