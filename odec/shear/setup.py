@@ -840,8 +840,8 @@ def _sphere_seeds(settings, seeds):
 
 def _conversion_seeds(settings, shape):
     """The seeds of a shape conversion: its clump templates, one distribution per size class, one per grain."""
-    n_templates = len(_templates(settings, shape))
-    n_classes = len({size for _, size, _ in _templates(settings, shape)})
+    templates = _templates(settings, shape)
+    n_templates, n_classes = len(templates), len({size for _, size, _ in templates})
     first = n_templates + 2 + len(settings.gradation.sizes_mm) + 1
     return liggghts_seeds(settings.seed, first + n_templates + n_classes + settings.grains)[first:]
 
@@ -865,7 +865,6 @@ def _conversion_text(settings, shape, seeds):
     n = settings.grains
     if len(seeds) != len(templates) + len(sizes) + n:
         raise ValueError("conversion seeds: one per template, per size class and per grain")
-    rho = _liggghts_number(float(settings.density))
     lines = [
         "# odec: shape conversion (Das 2007, chapters 2 and 7.3; Ashmawy et al. 2003), included after grow.in.",
         "# Each sphere grown in place is replaced by a clump of its size class at a random orientation, centre of",
@@ -885,18 +884,10 @@ def _conversion_text(settings, shape, seeds):
     ]
     names = []
     for k, (i, size, _) in enumerate(templates):
-        member = shape.members[i]
         name = f"ptc{k + 1}"
         names.append((name, size))
-        mass = settings.density * member.volume * size ** 3
-        inertia = settings.density * member.inertia * size ** 5
-        tensor = " ".join(_liggghts_number(float(inertia[a, b])) for a, b in
-                          ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))
-        lines.append(
-            f"fix             {name} all particletemplate/multisphere {seeds[k]} atom_type 1 density constant "
-            f"{rho} nspheres {max(len(member.radii), 2)} ntry 100000 spheres file {files[i]} scale "
-            f"{_liggghts_number(float(size))} type {k + 1} mass {_liggghts_number(float(mass))} "
-            f"inertia_tensor {tensor} use_density")
+        lines.append(_multisphere_template(settings, shape.members[i], size, name=name, seed=seeds[k],
+                                           body_type=k + 1, file_name=files[i]))
     for c, size in enumerate(sizes):
         members = [(name, w) for (name, sz), (_, _, w) in zip(names, templates) if sz == size]
         total = sum(w for _, w in members)
@@ -920,11 +911,7 @@ def _conversion_text(settings, shape, seeds):
               "delete_atoms    group all",
               "unfix           integrate",
               "uncompute       ke_sph",
-              "atom_modify     sort 0 0.0",
-              "fix             integrate all multisphere",
-              "compute         ke_ms all ke/multisphere",
-              "variable        ke_grains equal c_ke_ms",
-              'variable        dump_columns string "id mol type x y z vx vy vz radius"',
+              *_CLUMP_INTEGRATOR,
               "run             1"]
     lines += [f"unfix           conv{i}" for i in range(1, n + 1)]
     lines += [
@@ -1159,6 +1146,28 @@ def _templates(settings, shape):
     return out
 
 
+# the integrator of clumps, their kinetic energy and dump columns (particles.in, or convert.in once it has them)
+_CLUMP_INTEGRATOR = ("atom_modify     sort 0 0.0",
+                     "fix             integrate all multisphere",
+                     "compute         ke_ms all ke/multisphere",
+                     "variable        ke_grains equal c_ke_ms",
+                     'variable        dump_columns string "id mol type x y z vx vy vz radius"')
+
+
+def _multisphere_template(s, member, size, *, name, seed, body_type, file_name):
+    """The ``fix particletemplate/multisphere`` line of one clump template: ``member`` at equivalent diameter
+    ``size`` (m), its mass and inertia from the exact union, kept in the plane in the quasi-2D layer."""
+    mass = s.density * member.volume * size ** 3
+    inertia = s.density * member.inertia * size ** 5
+    tensor = " ".join(_liggghts_number(float(inertia[a, b]))
+                      for a, b in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))
+    return (f"fix             {name} all particletemplate/multisphere {seed} atom_type 1 density constant "
+            f"{_liggghts_number(float(s.density))} nspheres {max(len(member.radii), 2)} ntry 100000 spheres file "
+            f"{file_name} scale {_liggghts_number(float(size))} type {body_type} mass "
+            f"{_liggghts_number(float(mass))} inertia_tensor {tensor} use_density"
+            + (" fflag on off on tflag off on off" if s.dimension == 2 else ""))
+
+
 def _particles_text(s, shape, seeds, *, scale=1.0):
     """particles.in: the grain templates (spheres inserted at ``scale`` of their size when they grow in place), their
     distribution and the integrator."""
@@ -1176,16 +1185,8 @@ def _particles_text(s, shape, seeds, *, scale=1.0):
             lines.append(f"fix             {name} all particletemplate/sphere {seeds[k]} atom_type 1 "
                          f"density constant {rho} radius constant {_liggghts_number(float(0.5 * size * scale))}")
         else:
-            mass = s.density * member.volume * size ** 3
-            inertia = s.density * member.inertia * size ** 5
-            tensor = " ".join(_liggghts_number(float(inertia[a, b])) for a, b in
-                              ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))
-            lines.append(
-                f"fix             {name} all particletemplate/multisphere {seeds[k]} atom_type 1 density constant "
-                f"{rho} nspheres {max(len(member.radii), 2)} ntry 100000 spheres file {files[i]} scale "
-                f"{_liggghts_number(float(size))} type {k + 1} mass {_liggghts_number(float(mass))} "
-                f"inertia_tensor {tensor} use_density" + (" fflag on off on tflag off on off" if s.dimension == 2
-                                                          else ""))
+            lines.append(_multisphere_template(s, member, size, name=name, seed=seeds[k], body_type=k + 1,
+                                               file_name=files[i]))
     weights = " ".join(f"{n} {_liggghts_number(w)}" for n, (_, _, w) in zip(names, templates))
     lines.append(f"fix             grains all particledistribution/discrete {seeds[len(templates)]} {len(templates)} "
                  f"{weights}")
@@ -1197,11 +1198,7 @@ def _particles_text(s, shape, seeds, *, scale=1.0):
     else:
         # spatial sorting of atoms (LIGGGHTS' default, every 1000 steps) speeds plain spheres up by about 10 %; it
         # slowed the Daytona clumps down by 15 %, so clumps keep their insertion order
-        lines.append("atom_modify     sort 0 0.0")
-        lines.append("fix             integrate all multisphere")
-        lines.append("compute         ke_ms all ke/multisphere")
-        lines.append("variable        ke_grains equal c_ke_ms")
-        lines.append('variable        dump_columns string "id mol type x y z vx vy vz radius"')
+        lines.extend(_CLUMP_INTEGRATOR)
     return "\n".join(lines) + "\n"
 
 
