@@ -106,3 +106,15 @@ def test_screen_record_says_where_a_shear_that_stops_after_its_peak_stopped():
                           "ODEC_SHEAR_STOPPED early=1 travelled=0.0004 tau_max=51000.0 at=0.0002\n")
     assert record.shear_stop == {"early": "1", "travelled": "0.0004", "tau_max": "51000.0", "at": "0.0002"}
     assert parse_screen("ODEC_STAGE shear steps=4000\n").shear_stop is None
+
+
+def test_screen_record_keeps_each_step_of_a_shape_conversion_by_its_marker():
+    from odec.liggghts.markers import parse_screen
+
+    record = parse_screen("ODEC_CONVERTED atoms=31200\n"
+                          "ODEC_CONVERSION_RELAXED flid=0 zlid=0.0031\n"
+                          "ODEC_CONVERSION_UNLOADED unloaded=1 flid=3.2 ftarget=3.2 zlid=0.0029 ke=1e-12\n")
+    assert record.conversion == {"converted": {"atoms": "31200"}, "relaxed": {"flid": "0", "zlid": "0.0031"},
+                                 "unloaded": {"unloaded": "1", "flid": "3.2", "ftarget": "3.2", "zlid": "0.0029",
+                                              "ke": "1e-12"}}
+    assert parse_screen("ODEC_CONVERSIONS atoms=1\nODEC_STAGE shear steps=10\n").conversion == {}

@@ -32,7 +32,10 @@ CONSOLIDATED = re.compile(r"^ODEC_CONSOLIDATED (.*)$")
 DENSITY = re.compile(r"^ODEC_DENSI(?:TY|FIED) (.*)$")
 SHEAR_STOPPED = re.compile(r"^ODEC_SHEAR_STOPPED (.*)$")
 GROWN = re.compile(r"^ODEC_GROWN (.*)$")
-CONVERSION = re.compile(r"^ODEC_CONVER(TED|SION_RELAXED|SION_UNLOADED) (.*)$")
+# the shape conversion's markers and the step each names
+CONVERSION_STEPS = {"ODEC_CONVERTED": "converted", "ODEC_CONVERSION_RELAXED": "relaxed",
+                    "ODEC_CONVERSION_UNLOADED": "unloaded"}
+CONVERSION = re.compile(r"^(ODEC_CONVERTED|ODEC_CONVERSION_RELAXED|ODEC_CONVERSION_UNLOADED) (.*)$")
 INSERTED = re.compile(r"inserted (\d+) particle templates")
 FIELD = re.compile(r"(\w+)=(\S+)")
 
@@ -145,8 +148,7 @@ def parse_screen(text):
             continue
         match = CONVERSION.match(line)
         if match:
-            step = {"TED": "converted", "SION_RELAXED": "relaxed", "SION_UNLOADED": "unloaded"}[match.group(1)]
-            conversion[step] = fields_of(match.group(2))
+            conversion[CONVERSION_STEPS[match.group(1)]] = fields_of(match.group(2))
             continue
         match = INSERTED.search(line)
         if match:
