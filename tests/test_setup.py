@@ -256,3 +256,38 @@ def test_a_servo_window_averages_the_platen_force_it_acts_on_and_leaves_other_ru
     assert one.files == before.files
     with pytest.raises(InputError, match="servo_window_steps"):
         ShearSettings(servo_window_steps=0)
+
+
+@pytest.mark.parametrize("servo_window", [None, 50])
+def test_a_sample_prepared_as_for_another_shear_speed_changes_the_shear_stage_alone(servo_window):
+    """consolidation_inertial_number: the preparation's inputs are those of the test at that inertial number; the
+    shear runs at the test's own speed with its own servo speed, set just before the shear stage."""
+    from dataclasses import replace
+
+    def variables(inputs):
+        return dict(line.split()[1::2] for line in inputs.files["params.in"].splitlines()
+                    if line.startswith("variable"))
+
+    slow = ShearSettings(contact_model="hooke/stiffness", stiffness_n_per_m=500.0, inertial_number=4e-3,
+                         servo_window_steps=servo_window)
+    fast = replace(slow, inertial_number=8e-3, consolidation_inertial_number=4e-3)
+    slow_in, fast_in = make_input_set(slow, GrainShape.sphere()), make_input_set(fast, GrainShape.sphere())
+    coupled_in = make_input_set(replace(fast, consolidation_inertial_number=None), GrainShape.sphere())
+    a, b, c = variables(slow_in), variables(fast_in), variables(coupled_in)
+    changed = {k for k in a.keys() | b.keys() if a.get(k) != b.get(k)}
+    assert {"vshear", "nshear", "vservo_shear"} <= changed <= {"vshear", "nshear", "nthermo", "vservo_shear"}
+    assert float(b["vshear"]) == pytest.approx(2 * float(a["vshear"]))
+    assert b["vservo_shear"] == c["vservo"] and b["vservo"] == a["vservo"] and c["nhist"] != a["nhist"]
+    assert fast_in.parameters["derived"]["history_every"] == slow_in.parameters["derived"]["history_every"]
+    script = fast_in.files["in.shear"]
+    servo = [line for line in script.splitlines() if line.startswith("variable        vz equal -${vservo")]
+    assert len(servo) == 2 and servo[1] == servo[0].replace("${vservo}", "${vservo_shear}")
+    assert script.index(servo[1]) < script.index('print           "ODEC_STAGE shear')
+    assert script.index(servo[1]) > script.index('print           "ODEC_CONSOLIDATED stage=test')
+    # None, or the test's own inertial number, is the test as it was: the same inputs and key
+    assert coupled_in.files == make_input_set(replace(fast, consolidation_inertial_number=8e-3),
+                                              GrainShape.sphere()).files
+    assert "consolidation_inertial_number" not in coupled_in.parameters["settings"]
+    assert fast_in.parameters["settings"]["consolidation_inertial_number"] == 4e-3
+    with pytest.raises(InputError, match="consolidation_inertial_number"):
+        ShearSettings(consolidation_inertial_number=float("nan"))

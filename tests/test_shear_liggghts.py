@@ -258,3 +258,25 @@ def test_daytona_clumps_on_two_mpi_ranks(tmp_path):
     assert first.final.grains == 64
     assert first.summary.sigma_mean_kpa == pytest.approx(150.0, rel=0.05)
     pd.testing.assert_frame_equal(results[1].history, first.history)
+
+
+def test_a_sample_prepared_as_for_another_shear_speed_is_that_speeds_sample(tmp_path):
+    """consolidation_inertial_number: a test sheared twice as fast but prepared as for the slower shear
+    consolidates to the slower test's sample, byte for byte, and only then shears at its own speed; prepared at
+    its own speed, its faster servo makes another sample."""
+    shape, _ = load_shape("spheres")
+    base = dict(TINY, sigma_kpa=100.0, seed=1, inertial_number=2e-3)
+    slow = run_shear_test(ShearSettings(**base), shape, tmp_path / "slow")
+    fast = run_shear_test(ShearSettings(**{**base, "inertial_number": 4e-3}, consolidation_inertial_number=2e-3),
+                          shape, tmp_path / "fast")
+    coupled = run_shear_test(ShearSettings(**{**base, "inertial_number": 4e-3}), shape, tmp_path / "coupled")
+    dump = "consolidated.dump"
+    assert (fast.run_dir / dump).read_bytes() == (slow.run_dir / dump).read_bytes()
+    assert (coupled.run_dir / dump).read_bytes() != (slow.run_dir / dump).read_bytes()
+    derived = {name: json.loads((r.run_dir / "parameters.json").read_text())["derived"]
+               for name, r in (("slow", slow), ("fast", fast))}
+    assert derived["fast"]["shear_velocity_m_s"] == pytest.approx(2 * derived["slow"]["shear_velocity_m_s"])
+    assert derived["fast"]["history_every"] == derived["slow"]["history_every"]  # the preparation's interval
+    assert abs(len(fast.history) - len(slow.history) / 2) <= 1  # so half the rows for half the steps
+    assert fast.row()["sheared_mm"] == pytest.approx(slow.row()["sheared_mm"], rel=0.02)
+    assert fast.row()["sigma_error_pct"] == pytest.approx(0.0, abs=5.0)

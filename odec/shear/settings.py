@@ -207,6 +207,13 @@ class ShearSettings:
              "springs' critical step (hooke/stiffness)")
     inertial_number: float = _setting(1.0e-3, kind=float, low=1e-6, high=0.1, option="--inertial-number",
                                       table="numerics", help="inertial number that sets the shear velocity")
+    consolidation_inertial_number: float | None = _setting(
+        None, kind=float, low=1e-6, high=0.1, optional=True, option="--consolidation-inertial-number",
+        table="numerics", derived="inertial_number: the test is prepared at its shear speed",
+        help="prepare the sample as for a shear at this inertial number: the servo's speed, the consolidation's "
+             "chunks and budget and the history interval come from its shear velocity, and only the shear runs at "
+             "inertial_number (the servo's gain grows with its speed: prepared at twice the dissertation "
+             "protocol's speed, a Daytona sample never consolidated; docs/validation/speed/)")
     shear_displacement_mm: float | None = _setting(
         None, kind=float, unit="mm", above=0.0, high=1e4, optional=True, key="shear_mm",
         derived="0.4 x the box length", help="shear displacement")
@@ -323,6 +330,13 @@ class ShearSettings:
                 else DEFAULT_SHEAR_FRACTION * self.box_length_mm)
 
     @property
+    def prepared_at_another_speed(self):
+        """Whether the sample is prepared as for a shear at ``consolidation_inertial_number`` rather than at the
+        test's own ``inertial_number`` (None, or the same number: the same test, with the same inputs and key)."""
+        return (self.consolidation_inertial_number is not None
+                and self.consolidation_inertial_number != self.inertial_number)
+
+    @property
     def servo_averages_force(self):
         """Whether the servo reads a moving mean of the platen force (``servo_window_steps`` of 2 or more) rather
         than each step's force (None or 1: the same test, with the same inputs and key)."""
@@ -349,6 +363,8 @@ class ShearSettings:
             del data["generation_void_ratio"]
         if not self.servo_averages_force:
             del data["servo_window_steps"]
+        if not self.prepared_at_another_speed:
+            del data["consolidation_inertial_number"]
         return data
 
 
@@ -371,7 +387,7 @@ def settings_in_table(table):
     Examples
     --------
     >>> sorted(settings_in_table("numerics"))
-    ['history_rows', 'inertial_number', 'servo_window_steps', 'timestep_fraction']
+    ['consolidation_inertial_number', 'history_rows', 'inertial_number', 'servo_window_steps', 'timestep_fraction']
     >>> settings_in_table("contact")["model"].name
     'contact_model'
     """

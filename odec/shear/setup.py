@@ -8,7 +8,7 @@ formatting, so no configuration value can inject a LIGGGHTS command.
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from importlib import resources
 from pathlib import Path
 
@@ -560,8 +560,13 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     d50 = settings.gradation.d50_mm * 1e-3
     # Servo: saturating speed vservo, gain SERVO_GAIN on the relative force error; fast enough to follow dilation.
     vservo = max(20.0 * d.shear_velocity_m_s, 0.05)
-    cons_chunk = max(200, int(round(0.05 * d50 / (vservo * d.timestep_s))))
-    cons_budget_steps = int(10.0 * (zplaten0 - zbot) / (vservo * d.timestep_s))
+    vservo_preparation = vservo
+    if settings.prepared_at_another_speed:  # prepared as for a shear at consolidation_inertial_number
+        preparation = derive(replace(settings, inertial_number=settings.consolidation_inertial_number), shape)
+        vservo_preparation = max(20.0 * preparation.shear_velocity_m_s, 0.05)
+        d = replace(d, history_every=preparation.history_every)
+    cons_chunk = max(200, int(round(0.05 * d50 / (vservo_preparation * d.timestep_s))))
+    cons_budget_steps = int(10.0 * (zplaten0 - zbot) / (vservo_preparation * d.timestep_s))
     params = {
         "L": L, "W": W, "zbot": zbot, "ztop": ztop, "zplaten0": zplaten0,
         "xlo": -L / 2 - flange_w - margin, "xhi": L / 2 + flange_w + shear + margin,
@@ -578,7 +583,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "settle_steps": int(1.5 * math.sqrt(2.0 * d.fill_height_m / PREP_GRAVITY) / d.timestep_s) + 100,
         "platen_gap": shape.radii.max() * d_max + 0.05 * d50, "approach_chunk": 200,
         "approach_max_chunks": int(2.0 * (zplaten0 - zbot) / (APPROACH_SPEED * d.timestep_s) / 200) + 10,
-        "vservo": vservo, "servo_gain": SERVO_GAIN[settings.contact_model],
+        "vservo": vservo_preparation, "servo_gain": SERVO_GAIN[settings.contact_model],
         "vshear": d.shear_velocity_m_s, "nshear": d.shear_steps,
         # thermo output costs about 4 ms each here (it reduces over every grain and mesh): 20 per stage is
         # plenty for progress, 100 cost 17 % of a 300-sphere shear stage
@@ -598,6 +603,8 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         params.update(_stop_variables(settings, d, L))
     if settings.servo_averages_force:  # likewise
         params["servo_window"] = settings.servo_window_steps
+    if settings.prepared_at_another_speed:  # likewise: the shear's own servo speed
+        params["vservo_shear"] = vservo
     if settings.generation_void_ratio is not None:  # likewise
         params.update(_growth_variables(settings, shape, d, L, W, params))
     converts = converts_shape(settings, shape)
@@ -675,13 +682,19 @@ def _script(settings, *, own_criterion_window=False, converts=False):
     consolidation when the test has a target void ratio, the shear in chunks that stop after the peak
     (``shear_stop.in``) when it asks for that, and the consolidation criterion averaged over a window of its own
     (``cons_window`` history intervals, see `CRITERION_MIN_CHUNK_FRACTION`) when the history interval is short,
-    and a servo on the platen force's moving mean (``servo_window`` steps) when the test asks for it.
+    and a servo on the platen force's moving mean (``servo_window`` steps) when the test asks for it, and the
+    shear's own servo speed (``vservo_shear``) when the sample is prepared as for another shear speed.
     Tests without any of these get the template as it is."""
     script = template_text("shear3d.in")
     if own_criterion_window:
         script = script.replace(_one_line(script, "variable        ferr_avg equal"), _CRITERION_LINES)
     if settings.servo_averages_force:
         script = script.replace(_one_line(script, "variable        vz equal -${vservo}"), _SERVO_WINDOW_LINES)
+    if settings.prepared_at_another_speed:  # the preparation's servo speed is vservo; the shear's, vservo_shear
+        servo = _one_line(script, "variable        vz equal -${vservo}")
+        shear = _one_line(script, 'print           "ODEC_STAGE shear')
+        script = script.replace(shear, "# (odec: prepared as for another shear speed; the shear's servo saturates at "
+                                       "its own speed)\n" + servo.replace("${vservo}", "${vservo_shear}") + shear)
     if settings.target_void_ratio is not None:
         line = _one_line(script, 'print           "ODEC_CONSOLIDATED stage=preparation')
         script = script.replace(line, line + "include         density.in\n")
