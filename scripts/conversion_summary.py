@@ -11,7 +11,6 @@ committed (clumps settled under gravity) beside the same grid with the samples m
 `odec.shear.analysis.interpenetration` and writes interpenetration.csv. The prose around the tables is not touched.
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -21,7 +20,7 @@ import pandas as pd
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
+from summary_tables import phi_cell, replace_marked, rewrite_page  # noqa: E402  (beside this script)
 
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "conversion" / "README.md"
@@ -103,12 +102,7 @@ def page_text():
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--collect", action="store_true", help="measure the run folders first")
-    if parser.parse_args().collect:
-        collect()
-    PAGE.write_text(page_text())
-    print(f"wrote the tables of {PAGE}")
+    rewrite_page(__doc__.splitlines()[0], PAGE, page_text, collect)
 
 
 if __name__ == "__main__":

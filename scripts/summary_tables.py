@@ -38,3 +38,17 @@ def replace_marked(page, text, marker, lines):
     if not pattern.search(text):
         raise SystemExit(f"{page}: no <!-- {marker} --> ... <!-- /{marker} --> markers")
     return pattern.sub(lambda m: m.group(1) + "\n".join(lines) + "\n" + m.group(2), text)
+
+
+def rewrite_page(description, page, page_text, collect=None):
+    """The command line of a summary script: ``--collect`` (when the script has a ``collect``) reads the run
+    folders first; then ``page`` is rewritten with ``page_text()``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=description)
+    if collect is not None:
+        parser.add_argument("--collect", action="store_true", help="read the run folders first")
+    if getattr(parser.parse_args(), "collect", False):
+        collect()
+    page.write_text(page_text())
+    print(f"wrote the tables of {page}")
