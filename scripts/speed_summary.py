@@ -1,0 +1,176 @@
+"""Rewrite the tables of the shear-speed study (docs/validation/speed/README.md, between its ``<!-- speed -->``,
+``<!-- speed-daytona -->`` and ``<!-- speed-spheres -->`` markers) from the committed files: table 7.2's grids at
+the dissertation protocol's inertial number 4e-3 (as committed; for Daytona also the same keys run again on a
+second machine by the size study) beside the same grids sheared twice as fast (speed/daytona-3d-i8e-3/,
+speed/spheres-3d-i8e-3/).
+
+    .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
+    .venv/bin/python scripts/speed_summary.py --collect   # first stages.csv, from the run folders
+
+``--collect`` reads LIGGGHTS' loop times per stage (`odec.liggghts.parsers.parse_stage_costs`) from the log of every
+complete Daytona run on this machine of the fast grid (odec-campaigns/speed/daytona-3d-i8e-3) and of table 7.2
+(odec-campaigns/table7_2), and writes stages.csv (the ``<!-- speed-stages -->`` table). The prose around the tables
+is not touched.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from summary_tables import phi_cell, reached_cell, replace_marked, rewrite_page  # noqa: E402  (beside this script)
+
+VALIDATION = REPO / "docs" / "validation"
+PAGE = VALIDATION / "speed" / "README.md"
+GRAINS = 800
+# per material: name, inertial number and committed folder of each grid, the first the reference, the last the
+# fast one; every grid holds the nine tests of table 7.2's labels for the material
+GRIDS = {"daytona": (("4e-3, table 7.2", 4e-3, VALIDATION / "table7_2"),
+                     ("4e-3, size study", 4e-3, VALIDATION / "rev" / "daytona-3d"),
+                     ("8e-3", 8e-3, VALIDATION / "speed" / "daytona-3d-i8e-3")),
+         "spheres": (("4e-3, table 7.2", 4e-3, VALIDATION / "table7_2"),
+                     ("8e-3", 8e-3, VALIDATION / "speed" / "spheres-3d-i8e-3"))}
+CORES = 2
+# the grid whose tests consolidate the fast grid's samples (the fast grid prepares as at 4e-3): clump runs are
+# reproducible on one kind of machine only, and this machine is the size study's kind (the fast grid's
+# daytona-3d-200kPa-a1 consolidated to the size study's sample byte for byte); spheres on every machine
+PAIRED_WITH = {"daytona": 1, "spheres": 0}
+STAGES = VALIDATION / "speed" / "stages.csv"
+PAIRED = "daytona-3d-200kPa-a1"  # the test run at either speed on one machine
+# the campaign folders whose Daytona runs --collect reads, by inertial number
+RUN_FOLDERS = ((4e-3, REPO / "odec-campaigns" / "table7_2"),
+               (8e-3, REPO / "odec-campaigns" / "speed" / "daytona-3d-i8e-3"))
+
+
+def _label(label):
+    """table 7.2's label of a run (the size study's labels name the grain count: daytona-3d-800g-150kPa-a1)."""
+    return label.replace(f"-{GRAINS}g-", "-")
+
+
+def _grid(folder, material):
+    """The grid's angles.csv row and its runs of 800 grains of ``material``, or None when it has not run."""
+    if not (folder / "angles.csv").exists():
+        return None
+    angles = pd.read_csv(folder / "angles.csv")
+    row = angles[(angles["material"] == material) & (angles["grains"] == GRAINS)].iloc[0]
+    results = pd.read_csv(folder / "results.csv", dtype={"key": str})
+    runs = results[(results["material"] == material) & (results["grains"] == GRAINS)].copy()
+    runs["label"] = runs["label"].map(_label)
+    return row, runs.set_index("label")
+
+
+def grid_table():
+    """Every material's grids side by side, as a list of lines."""
+    lines = ["| material | grid | inertial number | tests | φ peak (°, mean ± 95 % CI) | per assembly (°) | φ residual (°) "
+             "| peaks not reached | void ratio consolidated | lowest dz (mm) | final dz (mm) | σ off its target (%) "
+             "| LIGGGHTS s per test | grid on 2 cores (min) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for material, grids in GRIDS.items():
+        for name, inertial, folder in grids:
+            grid = _grid(folder, material)
+            if grid is None:
+                lines.append(f"| {material} | {name} | {inertial:g} | not run yet | | | | | | | | | | |")
+                continue
+            row, runs = grid
+            errors = runs["sigma_error_pct"]
+            lines.append(f"| {material} | {name} | {inertial:g} | {row.tests} of {row.tests_planned} | {phi_cell(row)} | "
+                         f"{row.per_assembly_phi_peak_deg} | {row.phi_residual_mean_deg:.1f} | {row.peaks_not_reached} "
+                         f"| {runs['void_ratio_consolidated'].mean():.3f} | {runs['dz_min_mm'].mean():+.3f} | "
+                         f"{runs['dz_final_mm'].mean():+.3f} | {errors.min():+.2f} to {errors.max():+.2f} | "
+                         f"{runs['liggghts_seconds'].mean():.0f} | {runs['liggghts_seconds'].sum() / CORES / 60:.1f} |")
+    return lines
+
+
+def runs_table(material):
+    """Test by test: the peak of each grid of ``material``, and the fast grid's against the slower test on the
+    same sample (`PAIRED_WITH`), as a list of lines."""
+    grids = [(name, _grid(folder, material)) for name, _, folder in GRIDS[material]]
+    done = [(name, grid) for name, grid in grids if grid is not None]
+    pair_name, pair = grids[PAIRED_WITH[material]]
+    fast_name, fast = grids[-1]
+    lines = ["| test | " + " | ".join(f"τ peak (kPa), {name}" for name, _ in done)
+             + f" | {fast_name} / {pair_name} | peak at (mm), {pair_name} / {fast_name} | peak reached, {fast_name} "
+             "| void ratio consolidated, " + " / ".join(name for name, _ in done) + " |",
+             "| --- | " + " | ".join("---" for _ in done) + " | --- | --- | --- | --- |"]
+    for label in grids[0][1][1].index:
+        peaks = [f"{grid[1].loc[label, 'tau_peak_kpa']:.1f}" if label in grid[1].index else "" for _, grid in done]
+        voids = " / ".join(f"{grid[1].loc[label, 'void_ratio_consolidated']:.4f}" if label in grid[1].index else "-"
+                           for _, grid in done)
+        if fast is None or label not in fast[1].index:
+            lines.append(f"| {label} | " + " | ".join(peaks) + f" | | | | {voids} |")
+            continue
+        base, run = pair[1].loc[label], fast[1].loc[label]
+        lines.append(f"| {label} | " + " | ".join(peaks) + f" | {run.tau_peak_kpa / base.tau_peak_kpa:.3f} | "
+                     f"{base.displacement_at_peak_mm:.2f} / {run.displacement_at_peak_mm:.2f} | "
+                     f"{reached_cell(run)} | {voids} |")
+    return lines
+
+
+def collect():
+    """stages.csv from the logs of the complete Daytona runs of the two campaign folders on this machine."""
+    from odec.liggghts.parsers import parse_stage_costs
+
+    rows = []
+    for inertial, campaign in RUN_FOLDERS:
+        for run in sorted((campaign / "runs").glob("*/")):
+            status, record = run / "run.json", run / "parameters.json"
+            if not status.exists() or json.loads(status.read_text()).get("status") != "complete":
+                continue
+            parameters = json.loads(record.read_text())
+            if parameters["shape"]["spheres_per_grain"] < 2:  # table 7.2's spheres
+                continue
+            label = json.loads(status.read_text())["campaign_label"]
+            for stage in parse_stage_costs((run / "log.liggghts").read_text()).itertuples():
+                rows.append({"inertial_number": inertial, "run": run.name, "label": label, "stage": stage.stage,
+                             "steps": stage.steps, "seconds": stage.seconds, "atom_steps": stage.atom_steps})
+    if not rows:
+        raise SystemExit("no complete Daytona run in odec-campaigns/table7_2 or odec-campaigns/speed/daytona-3d-i8e-3")
+    pd.DataFrame(rows).to_csv(STAGES, index=False, float_format="%.4f")
+    print(f"wrote {STAGES.relative_to(REPO)}: {len(rows)} stages")
+
+
+def stage_table():
+    """Steps and seconds per stage of the same test (table 7.2's daytona-3d-200kPa-a1) at either speed, and the
+    fast grid's means, as a list of lines."""
+    lines = ["| stage | steps at 4e-3 | steps at 8e-3 | s at 4e-3 | s at 8e-3 | sub-sphere-steps / s at 4e-3 "
+             "| at 8e-3 | steps at 8e-3, mean of the grid |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    if not STAGES.exists():
+        return lines + ["| not measured yet | | | | | | | |"]
+    table = pd.read_csv(STAGES)
+    paired = table[table["label"] == PAIRED]
+    slow, fast = (paired[paired["inertial_number"] == i].set_index("stage") for i in (4e-3, 8e-3))
+    grid = table[table["inertial_number"] == 8e-3]
+    means = grid.groupby("stage", sort=False)["steps"].mean()
+    tests = grid["run"].nunique()
+    for stage in [s for s in slow.index if s != "insert"] + ["in all"]:
+        if stage == "in all":
+            s, f = slow.drop("insert").sum(), fast.drop("insert").sum()
+            mean = grid.groupby("run")["steps"].sum().mean()
+        else:
+            s, f, mean = slow.loc[stage], fast.loc[stage], means[stage]
+        rates = ["", ""] if stage == "in all" else [f"{row.atom_steps / row.seconds:.2g}" for row in (s, f)]
+        lines.append(f"| {stage} | {s.steps:,.0f} | {f.steps:,.0f} | {s.seconds:.0f} | {f.seconds:.0f} | "
+                     f"{rates[0]} | {rates[1]} | {mean:,.0f} |")
+    return lines + [f"| (tests) | 1 | 1 | | | | | {tests} |"]
+
+
+def page_text():
+    """The page with its tables rewritten from the committed files."""
+    text = PAGE.read_text()
+    text = replace_marked(PAGE, text, "speed", grid_table())
+    for material in GRIDS:
+        text = replace_marked(PAGE, text, f"speed-{material}", runs_table(material))
+    return replace_marked(PAGE, text, "speed-stages", stage_table())
+
+
+def main():
+    rewrite_page(__doc__.splitlines()[0], PAGE, page_text, collect)
+
+
+if __name__ == "__main__":
+    main()
