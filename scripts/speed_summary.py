@@ -2,7 +2,7 @@
 ``<!-- speed-daytona -->`` and ``<!-- speed-spheres -->`` markers) from the committed files: table 7.2's grids at
 the dissertation protocol's inertial number 4e-3 (as committed; for Daytona also the same keys run again on a
 second machine by the size study) beside the same grids sheared twice as fast (speed/daytona-3d-i8e-3/,
-speed/spheres-3d-i8e-3/).
+speed/spheres-3d-i8e-3/) and, for the spheres, half as fast (speed/spheres-3d-i2e-3/).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
     .venv/bin/python scripts/speed_summary.py --collect   # first stages.csv, from the run folders
@@ -27,12 +27,13 @@ from summary_tables import phi_cell, reached_cell, replace_marked, rewrite_page 
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "speed" / "README.md"
 GRAINS = 800
-# per material: name, inertial number and committed folder of each grid, the first the reference, the last the
-# fast one; every grid holds the nine tests of table 7.2's labels for the material
+# per material: name, inertial number and committed folder of each grid (those at 4e-3 the protocol's, the others
+# at another speed from the same samples); every grid holds the nine tests of table 7.2's labels for the material
 GRIDS = {"daytona": (("4e-3, table 7.2", 4e-3, VALIDATION / "table7_2"),
                      ("4e-3, size study", 4e-3, VALIDATION / "rev" / "daytona-3d"),
                      ("8e-3", 8e-3, VALIDATION / "speed" / "daytona-3d-i8e-3")),
          "spheres": (("4e-3, table 7.2", 4e-3, VALIDATION / "table7_2"),
+                     ("2e-3", 2e-3, VALIDATION / "speed" / "spheres-3d-i2e-3"),
                      ("8e-3", 8e-3, VALIDATION / "speed" / "spheres-3d-i8e-3"))}
 CORES = 2
 # the grid whose tests consolidate the fast grid's samples (the fast grid prepares as at 4e-3): clump runs are
@@ -86,27 +87,31 @@ def grid_table():
 
 
 def runs_table(material):
-    """Test by test: the peak of each grid of ``material``, and the fast grid's against the slower test on the
-    same sample (`PAIRED_WITH`), as a list of lines."""
-    grids = [(name, _grid(folder, material)) for name, _, folder in GRIDS[material]]
-    done = [(name, grid) for name, grid in grids if grid is not None]
-    pair_name, pair = grids[PAIRED_WITH[material]]
-    fast_name, fast = grids[-1]
+    """Test by test: the peak of each grid of ``material``, and each grid at another speed against the test at
+    4e-3 on the same sample (`PAIRED_WITH`), as a list of lines."""
+    grids = [(name, inertial, _grid(folder, material)) for name, inertial, folder in GRIDS[material]]
+    done = [(name, grid) for name, _, grid in grids if grid is not None]
+    pair_name, _, pair = grids[PAIRED_WITH[material]]
+    others = [(name, grid) for name, inertial, grid in grids if inertial != 4e-3 and grid is not None]
     lines = ["| test | " + " | ".join(f"τ peak (kPa), {name}" for name, _ in done)
-             + f" | {fast_name} / {pair_name} | peak at (mm), {pair_name} / {fast_name} | peak reached, {fast_name} "
-             "| void ratio consolidated, " + " / ".join(name for name, _ in done) + " |",
-             "| --- | " + " | ".join("---" for _ in done) + " | --- | --- | --- | --- |"]
-    for label in grids[0][1][1].index:
-        peaks = [f"{grid[1].loc[label, 'tau_peak_kpa']:.1f}" if label in grid[1].index else "" for _, grid in done]
-        voids = " / ".join(f"{grid[1].loc[label, 'void_ratio_consolidated']:.4f}" if label in grid[1].index else "-"
-                           for _, grid in done)
-        if fast is None or label not in fast[1].index:
-            lines.append(f"| {label} | " + " | ".join(peaks) + f" | | | | {voids} |")
-            continue
-        base, run = pair[1].loc[label], fast[1].loc[label]
-        lines.append(f"| {label} | " + " | ".join(peaks) + f" | {run.tau_peak_kpa / base.tau_peak_kpa:.3f} | "
-                     f"{base.displacement_at_peak_mm:.2f} / {run.displacement_at_peak_mm:.2f} | "
-                     f"{reached_cell(run)} | {voids} |")
+             + "".join(f" | {name} / {pair_name}" for name, _ in others)
+             + f" | peak at (mm), {pair_name} / " + " / ".join(name for name, _ in others)
+             + "".join(f" | peak reached, {name}" for name, _ in others)
+             + " | void ratio consolidated, " + " / ".join(name for name, _ in done) + " |",
+             "| --- | " + " | ".join("---" for _ in done) + " | ---" * (2 * len(others) + 2) + " |"]
+    for label in grids[0][2][1].index:
+        def cell(grid, column, form):
+            return form.format(grid[1].loc[label, column]) if label in grid[1].index else "-"
+
+        base = pair[1].loc[label]
+        row = [cell(grid, "tau_peak_kpa", "{:.1f}") for _, grid in done]
+        row += [f"{grid[1].loc[label, 'tau_peak_kpa'] / base.tau_peak_kpa:.3f}" if label in grid[1].index else "-"
+                for _, grid in others]
+        row.append(" / ".join([f"{base.displacement_at_peak_mm:.2f}"]
+                              + [cell(grid, "displacement_at_peak_mm", "{:.2f}") for _, grid in others]))
+        row += [reached_cell(grid[1].loc[label]) if label in grid[1].index else "-" for _, grid in others]
+        row.append(" / ".join(cell(grid, "void_ratio_consolidated", "{:.4f}") for _, grid in done))
+        lines.append(f"| {label} | " + " | ".join(row) + " |")
     return lines
 
 
