@@ -11,7 +11,6 @@ committed (clumps settled under gravity) beside the same grid with the samples m
 `odec.shear.analysis.interpenetration` and writes interpenetration.csv. The prose around the tables is not touched.
 """
 
-import json
 import sys
 from pathlib import Path
 
@@ -20,7 +19,7 @@ import pandas as pd
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from summary_tables import phi_cell, replace_marked, rewrite_page  # noqa: E402  (beside this script)
+from summary_tables import complete_clump_runs, grid_cells, replace_marked, rewrite_page  # noqa: E402  (beside this script)
 
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "conversion" / "README.md"
@@ -44,12 +43,7 @@ def grid_table():
         row = pd.read_csv(folder / "angles.csv").set_index("material").loc[MATERIAL]
         results = pd.read_csv(folder / "results.csv")
         runs = results[results["material"] == MATERIAL]
-        errors = runs["sigma_error_pct"]
-        lines.append(f"| {preparation} | {row.tests} of {row.tests_planned} | {phi_cell(row)} | "
-                     f"{row.per_assembly_phi_peak_deg} | {row.phi_residual_mean_deg:.1f} | {row.peaks_not_reached} | "
-                     f"{runs['void_ratio_consolidated'].mean():.3f} | {runs['dz_min_mm'].mean():+.3f} | "
-                     f"{runs['dz_final_mm'].mean():+.3f} | {errors.min():+.2f} to {errors.max():+.2f} | "
-                     f"{runs['liggghts_seconds'].mean():.0f} |")
+        lines.append(f"| {preparation} | {grid_cells(row, runs)} |")
     return lines
 
 
@@ -79,12 +73,9 @@ def collect():
 
     rows = []
     for preparation, _, campaign in GRIDS:
-        for run in sorted((campaign / "runs").glob("*/")):
-            dump, record, status = run / "consolidated.dump", run / "parameters.json", run / "run.json"
-            if not dump.exists() or not status.exists() or json.loads(status.read_text()).get("status") != "complete":
-                continue
-            shape = json.loads(record.read_text())["shape"]
-            if shape["spheres_per_grain"] < 2:  # the spheres of table 7.2
+        for run, _ in complete_clump_runs(campaign):  # not the spheres of table 7.2
+            dump = run / "consolidated.dump"
+            if not dump.exists():
                 continue
             state = interpenetration(parse_dump_custom(dump)[0].data)
             rows.append({"preparation": preparation, "run": run.name, **vars(state)})

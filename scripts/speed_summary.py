@@ -13,16 +13,17 @@ complete Daytona run on this machine of the fast grid (odec-campaigns/speed/dayt
 is not touched.
 """
 
-import json
 import sys
 from pathlib import Path
 
 import pandas as pd
 
+from odec.shear.protocols import INERTIAL_NUMBER  # the dissertation protocol's (4e-3)
+
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from summary_tables import phi_cell, reached_cell, replace_marked, rewrite_page  # noqa: E402  (beside this script)
+from summary_tables import complete_clump_runs, grid_cells, reached_cell, replace_marked, rewrite_page  # noqa: E402  (beside this script)
 
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "speed" / "README.md"
@@ -77,12 +78,8 @@ def grid_table():
                 lines.append(f"| {material} | {name} | {inertial:g} | not run yet | | | | | | | | | | |")
                 continue
             row, runs = grid
-            errors = runs["sigma_error_pct"]
-            lines.append(f"| {material} | {name} | {inertial:g} | {row.tests} of {row.tests_planned} | {phi_cell(row)} | "
-                         f"{row.per_assembly_phi_peak_deg} | {row.phi_residual_mean_deg:.1f} | {row.peaks_not_reached} "
-                         f"| {runs['void_ratio_consolidated'].mean():.3f} | {runs['dz_min_mm'].mean():+.3f} | "
-                         f"{runs['dz_final_mm'].mean():+.3f} | {errors.min():+.2f} to {errors.max():+.2f} | "
-                         f"{runs['liggghts_seconds'].mean():.0f} | {runs['liggghts_seconds'].sum() / CORES / 60:.1f} |")
+            lines.append(f"| {material} | {name} | {inertial:g} | {grid_cells(row, runs)} | "
+                         f"{runs['liggghts_seconds'].sum() / CORES / 60:.1f} |")
     return lines
 
 
@@ -92,7 +89,7 @@ def runs_table(material):
     grids = [(name, inertial, _grid(folder, material)) for name, inertial, folder in GRIDS[material]]
     done = [(name, grid) for name, _, grid in grids if grid is not None]
     pair_name, _, pair = grids[PAIRED_WITH[material]]
-    others = [(name, grid) for name, inertial, grid in grids if inertial != 4e-3 and grid is not None]
+    others = [(name, grid) for name, inertial, grid in grids if inertial != INERTIAL_NUMBER and grid is not None]
     lines = ["| test | " + " | ".join(f"τ peak (kPa), {name}" for name, _ in done)
              + "".join(f" | {name} / {pair_name}" for name, _ in others)
              + f" | peak at (mm), {pair_name} / " + " / ".join(name for name, _ in others)
@@ -121,14 +118,8 @@ def collect():
 
     rows = []
     for inertial, campaign in RUN_FOLDERS:
-        for run in sorted((campaign / "runs").glob("*/")):
-            status, record = run / "run.json", run / "parameters.json"
-            if not status.exists() or json.loads(status.read_text()).get("status") != "complete":
-                continue
-            parameters = json.loads(record.read_text())
-            if parameters["shape"]["spheres_per_grain"] < 2:  # table 7.2's spheres
-                continue
-            label = json.loads(status.read_text())["campaign_label"]
+        for run, record in complete_clump_runs(campaign):  # not table 7.2's spheres
+            label = record["campaign_label"]
             for stage in parse_stage_costs((run / "log.liggghts").read_text()).itertuples():
                 rows.append({"inertial_number": inertial, "run": run.name, "label": label, "stage": stage.stage,
                              "steps": stage.steps, "seconds": stage.seconds, "atom_steps": stage.atom_steps})

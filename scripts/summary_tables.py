@@ -1,7 +1,9 @@
 """Pieces the validation summaries (scripts/size_summary.py, scripts/calibration_summary.py, ...) share: the angle
-cell of a report's ``angles.csv`` row, the "peak reached" cell of a ``results.csv`` row, and the rewriting of a
-Markdown table between ``<!-- NAME -->`` markers."""
+cell of a report's ``angles.csv`` row, the "peak reached" cell of a ``results.csv`` row, a grid's cells, the
+complete clump runs of a campaign folder, the rewriting of a Markdown table between ``<!-- NAME -->`` markers and
+the command line that rewrites a page."""
 
+import json
 import math
 import re
 
@@ -52,3 +54,30 @@ def rewrite_page(description, page, page_text, collect=None):
         collect()
     page.write_text(page_text())
     print(f"wrote the tables of {page}")
+
+
+def grid_cells(angles, runs):
+    """A grid's cells from its ``angles.csv`` row and its ``results.csv`` rows: tests done of planned, phi peak,
+    per assembly, phi residual, peaks not reached, mean consolidated void ratio, lowest and final dz (mm), the range
+    of sigma off its target (%) and the mean LIGGGHTS seconds per test, joined by ``" | "``."""
+    errors = runs["sigma_error_pct"]
+    return (f"{angles.tests} of {angles.tests_planned} | {phi_cell(angles)} | {angles.per_assembly_phi_peak_deg} | "
+            f"{angles.phi_residual_mean_deg:.1f} | {angles.peaks_not_reached} | "
+            f"{runs['void_ratio_consolidated'].mean():.3f} | {runs['dz_min_mm'].mean():+.3f} | "
+            f"{runs['dz_final_mm'].mean():+.3f} | {errors.min():+.2f} to {errors.max():+.2f} | "
+            f"{runs['liggghts_seconds'].mean():.0f}")
+
+
+def complete_clump_runs(campaign):
+    """The run folders of ``campaign`` (a campaign folder) whose run completed and holds clumps, not spheres, with
+    their ``run.json`` records, in folder order."""
+    for run in sorted((campaign / "runs").glob("*/")):
+        status = run / "run.json"
+        if not status.exists():
+            continue
+        record = json.loads(status.read_text())
+        if record.get("status") != "complete":
+            continue
+        if json.loads((run / "parameters.json").read_text())["shape"]["spheres_per_grain"] < 2:
+            continue
+        yield run, record

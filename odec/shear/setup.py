@@ -558,12 +558,10 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     seeds = liggghts_seeds(settings.seed, n_templates + 2)
     sigma = settings.sigma_kpa * 1e3
     d50 = settings.gradation.d50_mm * 1e-3
-    # Servo: saturating speed vservo, gain SERVO_GAIN on the relative force error; fast enough to follow dilation.
-    vservo = max(20.0 * d.shear_velocity_m_s, 0.05)
-    vservo_preparation = vservo
+    vservo = vservo_preparation = _servo_speed(d)
     if settings.prepared_at_another_speed:  # prepared as for a shear at consolidation_inertial_number
         preparation = derive(replace(settings, inertial_number=settings.consolidation_inertial_number), shape)
-        vservo_preparation = max(20.0 * preparation.shear_velocity_m_s, 0.05)
+        vservo_preparation = _servo_speed(preparation)
         d = replace(d, history_every=preparation.history_every)
     cons_chunk = max(200, int(round(0.05 * d50 / (vservo_preparation * d.timestep_s))))
     cons_budget_steps = int(10.0 * (zplaten0 - zbot) / (vservo_preparation * d.timestep_s))
@@ -667,6 +665,12 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     }
     files["parameters.json"] = json.dumps(parameters, indent=2, sort_keys=True) + "\n"
     return ShearInputSet(files=files, parameters=parameters)
+
+
+def _servo_speed(derived):
+    """The servo's saturating speed (m/s) for a test of these `DerivedQuantities`: gain SERVO_GAIN on the relative
+    force error, up to 20 times the shear velocity (fast enough to follow dilation), at least 0.05 m/s."""
+    return max(20.0 * derived.shear_velocity_m_s, 0.05)
 
 
 def _criterion_window(history_every, cons_chunk):
