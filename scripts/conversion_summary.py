@@ -7,7 +7,7 @@ committed (clumps settled under gravity) beside the same grid with the samples m
     .venv/bin/python scripts/conversion_summary.py --collect      # first interpenetration.csv, from the run folders
 
 ``--collect`` measures the consolidated sample of every complete run of the two campaigns on this machine
-(odec-campaigns/table7_2 and odec-campaigns/conversion-daytona-3d, Daytona tests only) with
+(odec-campaigns/table7_2 and odec-campaigns/conversion/daytona-3d, Daytona tests only) with
 `odec.shear.analysis.interpenetration` and writes interpenetration.csv. The prose around the tables is not touched.
 """
 
@@ -27,7 +27,7 @@ TANGLES = VALIDATION / "conversion" / "interpenetration.csv"
 # the preparation, its committed folder and the campaign folder its runs are in on the machine that ran them
 GRIDS = (("settled under gravity (table 7.2)", VALIDATION / "table7_2", REPO / "odec-campaigns" / "table7_2"),
          ("shape conversion at e = 0.45", VALIDATION / "conversion" / "daytona-3d",
-          REPO / "odec-campaigns" / "conversion-daytona-3d"))
+          REPO / "odec-campaigns" / "conversion" / "daytona-3d"))
 MATERIAL = "daytona"
 
 
@@ -80,7 +80,7 @@ def collect():
             state = interpenetration(parse_dump_custom(dump)[0].data)
             rows.append({"preparation": preparation, "run": run.name, **vars(state)})
     if not rows:
-        raise SystemExit("no consolidated Daytona sample in odec-campaigns/table7_2 or conversion-daytona-3d")
+        raise SystemExit("no consolidated Daytona sample in odec-campaigns/table7_2 or conversion/daytona-3d")
     pd.DataFrame(rows).to_csv(TANGLES, index=False, float_format="%.4f")
     print(f"wrote {TANGLES.relative_to(REPO)}: {len(rows)} samples")
 
