@@ -12,8 +12,10 @@ the same height, time step and shear speed), at 200 kPa, sheared 0.3 mm. Printed
   validation campaigns (docs/validation/), three assemblies each, not on one reduced test.
 
 A lever that loses grains or fails is reported as such; a finished test whose normal stress strayed is shown with
-its cost and marked rejected. Two tests run at once (``--workers``), as a campaign does. ``previous`` and ``current``
-are the same settings while the protocol is unchanged: their difference is the machine's noise.
+its cost and marked rejected. Two tests run at once (``--workers``), as a campaign does. ``previous`` is the
+protocol as its first table 7.2 ran it (sheared at an inertial number of 4e-3, docs/validation/speed/table7_2-i4e-3),
+and the levers named after one change are that plus the change; ``current`` is the protocol as it is now (sheared
+at 8e-3 from samples prepared as at 4e-3, the ``inertial-8e-3`` lever), and the clump and ranks levers are that.
 
     .venv/bin/python benchmarks/shear_cost.py [--grains 200 --box-mm 2 --shear-mm 0.3 --levers base walls-10x]
     .venv/bin/python benchmarks/shear_cost.py --levers current clump-s30 clump-s20 clump-s10
@@ -31,23 +33,22 @@ from pathlib import Path
 
 from odec.liggghts.parsers import parse_stage_costs
 
+# the protocol as its first table 7.2 ran it: walls 40 x, gap 0.04 mm, time step fraction 0.2, sheared at 4e-3
+PREVIOUS = ["--wall-stiffness", "20000", "--gap-mm", "0.04", "--inertial-number", "4e-3"]
 # name: (what it changes, odec shear options, module constants patched in odec.shear.setup)
 LEVERS = {
-    "previous": ("the dissertation protocol as committed in docs/validation/table7_2 (walls 40 x, gap 0.04 mm, "
-                 "timestep fraction 0.2)", ["--wall-stiffness", "20000", "--gap-mm", "0.04"], {}),
+    "previous": ("the dissertation protocol as its first table 7.2 ran it (walls 40 x, gap 0.04 mm, timestep "
+                 "fraction 0.2, inertial number 4e-3; docs/validation/speed/table7_2-i4e-3)", PREVIOUS, {}),
     "current": ("the dissertation protocol as it is now", [], {}),
-    "timestep-0.3": ("timestep fraction 0.3 instead of 0.2 (walls 40 x)",
-                     ["--wall-stiffness", "20000", "--gap-mm", "0.04", "--timestep-fraction", "0.3"], {}),
-    "walls-10x": ("walls 10 x the grain contact instead of 40 x (the platen's), gap 0.04 mm",
-                  ["--wall-stiffness", "5000", "--gap-mm", "0.04"], {}),
-    "walls-10x-gap-0.02": ("walls 10 x, gap 0.02 mm", ["--wall-stiffness", "5000", "--gap-mm", "0.02"], {}),
-    "inertial-8e-3": ("shear twice as fast (inertial number 8e-3), prepared as at 4e-3, walls 40 x",
-                      ["--wall-stiffness", "20000", "--gap-mm", "0.04", "--inertial-number", "8e-3",
-                       "--consolidation-inertial-number", "4e-3"], {}),
-    "skin-0.05": ("neighbour skin 0.05 D50 instead of 0.1 (walls 40 x)",
-                  ["--wall-stiffness", "20000", "--gap-mm", "0.04"], {"SKIN_FRACTION": 0.05}),
-    "skin-0.2": ("neighbour skin 0.2 D50 instead of 0.1 (walls 40 x)",
-                 ["--wall-stiffness", "20000", "--gap-mm", "0.04"], {"SKIN_FRACTION": 0.2}),
+    "timestep-0.3": ("timestep fraction 0.3 instead of 0.2 (previous)", [*PREVIOUS, "--timestep-fraction", "0.3"], {}),
+    "walls-10x": ("walls 10 x the grain contact instead of 40 x (the platen's), gap 0.04 mm (previous)",
+                  [*PREVIOUS, "--wall-stiffness", "5000"], {}),
+    "walls-10x-gap-0.02": ("walls 10 x, gap 0.02 mm (previous)",
+                           [*PREVIOUS, "--wall-stiffness", "5000", "--gap-mm", "0.02"], {}),
+    "inertial-8e-3": ("shear twice as fast (inertial number 8e-3), prepared as at 4e-3: the protocol's since",
+                      [*PREVIOUS, "--inertial-number", "8e-3", "--consolidation-inertial-number", "4e-3"], {}),
+    "skin-0.05": ("neighbour skin 0.05 D50 instead of 0.1 (previous)", PREVIOUS, {"SKIN_FRACTION": 0.05}),
+    "skin-0.2": ("neighbour skin 0.2 D50 instead of 0.1 (previous)", PREVIOUS, {"SKIN_FRACTION": 0.2}),
 }
 # the same Daytona shape in fewer spheres (scripts/clump_variants.py; workflows/clumps/daytona-3d.toml is the study)
 CLUMPS = Path(__file__).resolve().parents[1] / "workflows" / "clumps"

@@ -70,7 +70,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="write workflows/clumps/daytona-3d-sN.multisphere")
     args = parser.parse_args()
-    run = next(r for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_2.toml"))
+    run = next(r for r in plan_campaign(load_campaign(REPO / "workflows" / "speed" / "table7_2-i4e-3.toml"))
                if r.material == "daytona")
     rows = variants()
     reference = None

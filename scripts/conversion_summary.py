@@ -1,13 +1,13 @@
 """Rewrite the tables of the shape-conversion study (docs/validation/conversion/README.md, between its
-``<!-- conversion -->`` and ``<!-- tangles -->`` markers) from the committed files: table 7.2's Daytona grid as
-committed (clumps settled under gravity) beside the same grid with the samples made by Das's shape conversion
+``<!-- conversion -->`` and ``<!-- tangles -->`` markers) from the committed files: table 7.2's Daytona grid at
+4e-3, as first committed (speed/table7_2-i4e-3/, clumps settled under gravity), beside the same grid with the samples made by Das's shape conversion
 (conversion/daytona-3d/), and how deeply the grains of either interpenetrate (interpenetration.csv).
 
     .venv/bin/python scripts/conversion_summary.py                # the tables, from the committed files
     .venv/bin/python scripts/conversion_summary.py --collect      # first interpenetration.csv, from the run folders
 
 ``--collect`` measures the consolidated sample of every complete run of the two campaigns on this machine
-(odec-campaigns/table7_2 and odec-campaigns/conversion/daytona-3d, Daytona tests only) with
+(odec-campaigns/speed/table7_2-i4e-3 and odec-campaigns/conversion/daytona-3d, Daytona tests only) with
 `odec.shear.analysis.interpenetration` and writes interpenetration.csv. The prose around the tables is not touched.
 """
 
@@ -25,7 +25,8 @@ VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "conversion" / "README.md"
 TANGLES = VALIDATION / "conversion" / "interpenetration.csv"
 # the preparation, its committed folder and the campaign folder its runs are in on the machine that ran them
-GRIDS = (("settled under gravity (table 7.2)", VALIDATION / "table7_2", REPO / "odec-campaigns" / "table7_2"),
+GRIDS = (("settled under gravity (table 7.2 at 4e-3)", VALIDATION / "speed" / "table7_2-i4e-3",
+          REPO / "odec-campaigns" / "speed" / "table7_2-i4e-3"),
          ("shape conversion at e = 0.45", VALIDATION / "conversion" / "daytona-3d",
           REPO / "odec-campaigns" / "conversion" / "daytona-3d"))
 MATERIAL = "daytona"
@@ -80,7 +81,7 @@ def collect():
             state = interpenetration(parse_dump_custom(dump)[0].data)
             rows.append({"preparation": preparation, "run": run.name, **vars(state)})
     if not rows:
-        raise SystemExit("no consolidated Daytona sample in odec-campaigns/table7_2 or conversion/daytona-3d")
+        raise SystemExit("no consolidated Daytona sample in odec-campaigns/speed/table7_2-i4e-3 or conversion/daytona-3d")
     pd.DataFrame(rows).to_csv(TANGLES, index=False, float_format="%.4f")
     print(f"wrote {TANGLES.relative_to(REPO)}: {len(rows)} samples")
 

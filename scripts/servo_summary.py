@@ -24,7 +24,7 @@ PAGE = VALIDATION / "servo" / "README.md"
 # per grid: its name, then (the servo it read, its committed folder) for each servo
 GRIDS = (("table 7.1 (2D)", (("each step's force", VALIDATION / "table7_1"),
                              ("50-step mean", VALIDATION / "servo" / "table7_1-window"))),
-         ("table 7.2 (3D)", (("each step's force", VALIDATION / "table7_2"),
+         ("table 7.2 at 4e-3 (3D)", (("each step's force", VALIDATION / "speed" / "table7_2-i4e-3"),
                              ("50-step mean", VALIDATION / "servo" / "table7_2-daytona-window"))))
 LAYERS = (("each step's force", VALIDATION / "rev" / "daytona-2d"),
           ("50-step mean", VALIDATION / "servo" / "daytona-2d-1664g-window"))

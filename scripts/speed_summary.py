@@ -1,15 +1,16 @@
 """Rewrite the tables of the shear-speed study (docs/validation/speed/README.md, between its ``<!-- speed -->``,
 ``<!-- speed-daytona -->`` and ``<!-- speed-spheres -->`` markers) from the committed files: table 7.2's grids at
-the dissertation protocol's inertial number 4e-3 (as committed; for Daytona also the same keys run again on a
-second machine by the size study) beside the same grids sheared twice as fast (speed/daytona-3d-i8e-3/,
-speed/spheres-3d-i8e-3/) and, for the spheres, half as fast (speed/spheres-3d-i2e-3/).
+an inertial number of 4e-3, the dissertation protocol's 3D shear speed when they ran (speed/table7_2-i4e-3/; for
+Daytona also the same keys run again on a second machine by the size study), beside the same grids from the same
+samples sheared twice as fast (speed/daytona-3d-i8e-3/, speed/spheres-3d-i8e-3/: the protocol's 3D speed now, and
+table 7.2's runs) and half as fast (speed/daytona-3d-i2e-3/, speed/spheres-3d-i2e-3/).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
     .venv/bin/python scripts/speed_summary.py --collect   # first stages.csv, from the run folders
 
 ``--collect`` reads LIGGGHTS' loop times per stage (`odec.liggghts.parsers.parse_stage_costs`) from the log of every
 complete Daytona run on this machine of the fast grid (odec-campaigns/speed/daytona-3d-i8e-3) and of table 7.2
-(odec-campaigns/table7_2), and writes stages.csv (the ``<!-- speed-stages -->`` table). The prose around the tables
+at 4e-3 (odec-campaigns/speed/table7_2-i4e-3), and writes stages.csv (the ``<!-- speed-stages -->`` table). The prose around the tables
 is not touched.
 """
 
@@ -18,7 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from odec.shear.protocols import INERTIAL_NUMBER  # the dissertation protocol's (4e-3)
+from odec.shear.protocols import PREPARATION_INERTIAL_NUMBER  # 4e-3: every grid's samples are prepared as for it
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -28,14 +29,17 @@ from summary_tables import complete_clump_runs, grid_cells, reached_cell, replac
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "speed" / "README.md"
 GRAINS = 800
-# per material: name, inertial number and committed folder of each grid (those at 4e-3 the protocol's, the others
-# at another speed from the same samples); every grid holds the nine tests of table 7.2's labels for the material
-GRIDS = {"daytona": (("4e-3, table 7.2", 4e-3, VALIDATION / "table7_2"),
+# per material: name, inertial number and committed folder of each grid (those at 4e-3 sheared at the speed their
+# samples are prepared for, the others at another speed from the same samples; 8e-3 is the protocol's 3D speed, and
+# its grids are table 7.2's runs); every grid holds the nine tests of table 7.2's labels for the material
+FIRST = VALIDATION / "speed" / "table7_2-i4e-3"
+GRIDS = {"daytona": (("4e-3, first table 7.2", 4e-3, FIRST),
                      ("4e-3, size study", 4e-3, VALIDATION / "rev" / "daytona-3d"),
-                     ("8e-3", 8e-3, VALIDATION / "speed" / "daytona-3d-i8e-3")),
-         "spheres": (("4e-3, table 7.2", 4e-3, VALIDATION / "table7_2"),
+                     ("2e-3", 2e-3, VALIDATION / "speed" / "daytona-3d-i2e-3"),
+                     ("8e-3, table 7.2", 8e-3, VALIDATION / "speed" / "daytona-3d-i8e-3")),
+         "spheres": (("4e-3, first table 7.2", 4e-3, FIRST),
                      ("2e-3", 2e-3, VALIDATION / "speed" / "spheres-3d-i2e-3"),
-                     ("8e-3", 8e-3, VALIDATION / "speed" / "spheres-3d-i8e-3"))}
+                     ("8e-3, table 7.2", 8e-3, VALIDATION / "speed" / "spheres-3d-i8e-3"))}
 CORES = 2
 # the grid whose tests consolidate the fast grid's samples (the fast grid prepares as at 4e-3): clump runs are
 # reproducible on one kind of machine only, and this machine is the size study's kind (the fast grid's
@@ -44,7 +48,7 @@ PAIRED_WITH = {"daytona": 1, "spheres": 0}
 STAGES = VALIDATION / "speed" / "stages.csv"
 PAIRED = "daytona-3d-200kPa-a1"  # the test run at either speed on one machine
 # the campaign folders whose Daytona runs --collect reads, by inertial number
-RUN_FOLDERS = ((4e-3, REPO / "odec-campaigns" / "table7_2"),
+RUN_FOLDERS = ((4e-3, REPO / "odec-campaigns" / "speed" / "table7_2-i4e-3"),
                (8e-3, REPO / "odec-campaigns" / "speed" / "daytona-3d-i8e-3"))
 
 
@@ -89,7 +93,7 @@ def runs_table(material):
     grids = [(name, inertial, _grid(folder, material)) for name, inertial, folder in GRIDS[material]]
     done = [(name, grid) for name, _, grid in grids if grid is not None]
     pair_name, _, pair = grids[PAIRED_WITH[material]]
-    others = [(name, grid) for name, inertial, grid in grids if inertial != INERTIAL_NUMBER and grid is not None]
+    others = [(name, grid) for name, inertial, grid in grids if inertial != PREPARATION_INERTIAL_NUMBER and grid is not None]
     lines = ["| test | " + " | ".join(f"τ peak (kPa), {name}" for name, _ in done)
              + "".join(f" | {name} / {pair_name}" for name, _ in others)
              + f" | peak at (mm), {pair_name} / " + " / ".join(name for name, _ in others)
@@ -124,13 +128,13 @@ def collect():
                 rows.append({"inertial_number": inertial, "run": run.name, "label": label, "stage": stage.stage,
                              "steps": stage.steps, "seconds": stage.seconds, "atom_steps": stage.atom_steps})
     if not rows:
-        raise SystemExit("no complete Daytona run in odec-campaigns/table7_2 or odec-campaigns/speed/daytona-3d-i8e-3")
+        raise SystemExit("no complete Daytona run in odec-campaigns/speed/table7_2-i4e-3 or speed/daytona-3d-i8e-3")
     pd.DataFrame(rows).to_csv(STAGES, index=False, float_format="%.4f")
     print(f"wrote {STAGES.relative_to(REPO)}: {len(rows)} stages")
 
 
 def stage_table():
-    """Steps and seconds per stage of the same test (table 7.2's daytona-3d-200kPa-a1) at either speed, and the
+    """Steps and seconds per stage of the same test (daytona-3d-200kPa-a1) at either speed, and the
     fast grid's means, as a list of lines."""
     lines = ["| stage | steps at 4e-3 | steps at 8e-3 | s at 4e-3 | s at 8e-3 | sub-sphere-steps / s at 4e-3 "
              "| at 8e-3 | steps at 8e-3, mean of the grid |",

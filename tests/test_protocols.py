@@ -53,7 +53,7 @@ def test_dissertation_protocol_states_chapter_7():
 
 @pytest.mark.parametrize("study, grid, materials, committed_window", [
     ("table7_1-window.toml", "table7_1.toml", {"daytona", "discs"}, 1),  # table 7.1 pins its committed servo
-    ("table7_2-daytona-window.toml", "table7_2.toml", {"daytona"}, None),
+    ("table7_2-daytona-window.toml", "speed/table7_2-i4e-3.toml", {"daytona"}, None),  # table 7.2 at 4e-3
 ])
 def test_the_servo_studies_differ_from_the_dissertation_grids_in_the_servo_alone(study, grid, materials,
                                                                                committed_window):
@@ -63,6 +63,34 @@ def test_the_servo_studies_differ_from_the_dissertation_grids_in_the_servo_alone
     for label, run in committed.items():
         assert run.settings.servo_window_steps == committed_window and window[label].settings.servo_window_steps == 50
         assert replace(run.settings, servo_window_steps=50) == window[label].settings, label
+
+
+def test_the_dissertation_protocol_shears_its_3d_samples_twice_as_fast_as_it_prepares_them():
+    # docs/validation/speed/: no trend of the angle between 2e-3 and 8e-3; prepared at 8e-3 too, a Daytona sample
+    # never consolidated, so the servo, the consolidation's chunks and the history interval stay at 4e-3
+    p = get_protocol("dissertation")
+    s3, s2 = p.shear_settings(3), p.shear_settings(2)
+    assert (s3.inertial_number, s3.consolidation_inertial_number) == (8e-3, 4e-3) and s3.prepared_at_another_speed
+    assert s2.inertial_number == 4e-3 and not s2.prepared_at_another_speed
+    # a user's own speed keeps the protocol's preparation; giving both speeds equal prepares at that speed
+    assert p.shear_settings(3, inertial_number=2e-3).consolidation_inertial_number == 4e-3
+    own = p.shear_settings(3, inertial_number=2e-3, consolidation_inertial_number=2e-3)
+    assert not own.prepared_at_another_speed and "consolidation_inertial_number" not in own.as_dict()
+
+
+def test_table_7_2_is_the_speed_studys_grids_at_8e_3_and_its_first_grid_the_one_at_4e_3():
+    """docs/validation/table7_2/ holds the speed study's 8e-3 runs, key for key; the studies that compare with
+    table 7.2 at 4e-3 compare with workflows/speed/table7_2-i4e-3.toml, which differs in the shear speed alone."""
+    table72 = {r.key: r for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_2.toml"))}
+    fast = [r for name in ("daytona-3d-i8e-3", "spheres-3d-i8e-3")
+            for r in plan_campaign(load_campaign(REPO / "workflows" / "speed" / f"{name}.toml"))]
+    assert {r.key: r.label for r in fast} == {key: r.label for key, r in table72.items()}
+    first = {r.label: r for r in plan_campaign(load_campaign(REPO / "workflows" / "speed" / "table7_2-i4e-3.toml"))}
+    assert set(first) == {r.label for r in table72.values()}
+    for run in table72.values():
+        assert replace(run.settings, inertial_number=4e-3) == replace(first[run.label].settings,
+                                                                      consolidation_inertial_number=4e-3)
+        assert run.key != first[run.label].key
 
 
 def test_unknown_protocol_is_refused_with_the_known_ones():

@@ -79,12 +79,13 @@ def test_every_shipped_workflow_plans_samples_at_least_twice_as_wide_as_high(wor
 
 
 def test_the_clump_study_differs_from_table_7_2_in_the_clump_alone(monkeypatch):
-    """workflows/clumps/daytona-3d.toml: its 39-sphere runs are table 7.2's Daytona runs key for key, its re-clumped
-    variants have their settings to the last field, and its clump files are what scripts/clump_variants.py makes."""
+    """workflows/clumps/daytona-3d.toml: its 39-sphere runs are table 7.2's Daytona runs at 4e-3 (the speed the
+    study ran at) key for key, its re-clumped variants have their settings to the last field, and its clump files
+    are what scripts/clump_variants.py makes."""
     import importlib
 
-    table72 = {run.label: run for run in plan_campaign(load_campaign(REPO / "workflows" / "table7_2.toml"))
-               if run.material == "daytona"}
+    at_4e3 = load_campaign(REPO / "workflows" / "speed" / "table7_2-i4e-3.toml")
+    table72 = {run.label: run for run in plan_campaign(at_4e3) if run.material == "daytona"}
     runs = plan_campaign(load_campaign(REPO / "workflows" / "clumps" / "daytona-3d.toml"))
     assert len(runs) == 36
     for run in runs:

@@ -42,10 +42,15 @@ PLATEN_STIFFNESS_FACTOR = 10.0
 # Daytona clumps, table 7.2's means hold their targets within 0.7 %, and its Daytona grid under the moving mean
 # gives the same angle (45.6 +- 4.3 against 45.4 +- 3.2 degrees).
 SERVO_WINDOW_2D = 50
-# Shear speed: the dissertation's "5e-3 m/step" has no physical time. An inertial number of 4e-3 is quasi-static
-# (mu(I) = mu_s + b I with b of order 1 adds well under a degree); the validation page shows it against 2e-3 and
-# 8e-3.
+# Shear speed: the dissertation's "5e-3 m/step" has no physical time. The quasi-2D layer shears at an inertial
+# number of 4e-3, quasi-static (mu(I) = mu_s + b I with b of order 1 adds well under a degree). The 3D box shears
+# twice as fast, at 8e-3, from a sample prepared as for a shear at 4e-3 (its servo speed, consolidation chunks and
+# history interval): table 7.2's grids sheared from the same samples at 2e-3, 4e-3 and 8e-3 show no trend with
+# the speed (docs/validation/speed/), and 8e-3 takes 0.66 of a Daytona test's steps. Prepared at 8e-3 too, the
+# servo's gain doubles and a 250 kPa Daytona sample never consolidated (same page).
 INERTIAL_NUMBER = 4e-3
+INERTIAL_NUMBER_3D = 8e-3
+PREPARATION_INERTIAL_NUMBER = INERTIAL_NUMBER  # the 3D test's preparation (consolidation_inertial_number)
 # The gap between the box halves is not stated; every material gets the same one, just below the smallest
 # sub-sphere of the Daytona clumps (table 7.8: 0.049 mm across in the smallest size class of D50 0.375 mm, Cu 1.5).
 GAP_MM = 0.04
@@ -304,11 +309,14 @@ PROTOCOLS = {
         description="Das, chapter 7: linear contacts (PFC's kn = ks = 1e3 N/m in 3D, 1e7 N/m per m in 2D), "
                     "friction 0.5, 800 grains in 4 x 4 mm (3D) and 416 discs in 12 mm (2D), D50 0.375 mm, "
                     "spheres and discs grown in place at e = 0.45 (3D) and 0.30 (2D), clumps settled, "
-                    "constant vertical force, three assemblies",
+                    "constant vertical force, sheared at an inertial number of 8e-3 (3D, from samples prepared as "
+                    "at 4e-3) and 4e-3 (2D), three assemblies",
         settings={
             # clumps settle at the test's friction (LIGGGHTS cannot grow multisphere bodies in place): packing
             # with the test's friction gives the loosest random packing of this pluviation
-            3: {**_das_linear(DAS_3D_PARTICLE_STIFFNESS), "grains": 800, "box_length_mm": 4.0, "box_width_mm": 4.0},
+            3: {**_das_linear(DAS_3D_PARTICLE_STIFFNESS), "grains": 800, "box_length_mm": 4.0, "box_width_mm": 4.0,
+                "inertial_number": INERTIAL_NUMBER_3D,
+                "consolidation_inertial_number": PREPARATION_INERTIAL_NUMBER},
             2: {**_das_linear(DAS_2D_PARTICLE_STIFFNESS), "stiffness_per_layer_width": True,
                 "grains": 416, "box_length_mm": 12.0, "servo_window_steps": SERVO_WINDOW_2D},
         },
