@@ -359,6 +359,22 @@ def test_only_runs_just_the_named_runs_and_reproduces_them(tmp_path):
     assert c.iloc[0]["grains"] == mine["grains"] and abs(c.iloc[0]["sigma_error_pct"]) < 2
 
 
+@pytest.mark.liggghts
+def test_a_committed_table_7_2_run_re_run_alone_gives_its_committed_peak(tmp_path):
+    """Issue 14: a committed run re-run with --only gives its committed peak within 1 %. A sphere run of table 7.2
+    (800 grown spheres, 1.6 mm, about 20 s): spheres reproduce across machines, clump runs do not
+    (docs/validation/table7_2/), so the committed Daytona rows are compared by their assemblies instead."""
+    committed = pd.read_csv(REPO / "docs" / "validation" / "table7_2" / "results.csv", dtype={"key": str})
+    mine = committed.set_index("label").loc["spheres-3d-200kPa-a1"]
+    out = tmp_path / "rerun"
+    assert main(["campaign", "run", str(REPO / "workflows" / "table7_2.toml"), "--output", str(out), "--only",
+                 "spheres-3d-200kPa-a1"]) == 0
+    again = pd.read_csv(out / "results.csv", dtype={"key": str}).iloc[0]
+    assert again["key"] == mine["key"] and again["accepted"] and again["peak_kind"] == mine["peak_kind"]
+    assert again["tau_peak_kpa"] == pytest.approx(mine["tau_peak_kpa"], rel=0.01)
+    assert again["void_ratio_consolidated"] == pytest.approx(mine["void_ratio_consolidated"], rel=0.01)
+
+
 def test_ranks_that_are_not_a_positive_whole_number_are_refused_on_slurm_too(tmp_path, capsys):
     campaign_file = tiny(tmp_path, sigmas="[100]", assemblies=1)
     assert main(["campaign", "run", str(campaign_file), "--output", str(tmp_path / "out"), "--executor", "slurm",
