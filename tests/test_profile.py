@@ -70,6 +70,26 @@ def test_successful_run_records_status_and_version(tmp_path):
     assert (run_dir / "log.liggghts").exists() and (run_dir / "screen.txt").exists()
 
 
+def test_each_run_keeps_open_mpis_session_directory_in_a_folder_of_its_own(tmp_path):
+    # two LIGGGHTS processes started at once raced to create the shared ompi.<host>.<uid> and one aborted in
+    # MPI_Init (measured: 1 of 40 pairs started together; the first test of a two-worker campaign)
+    import tempfile
+    from pathlib import Path
+
+    folders = []
+    for name in ("one", "two"):
+        run_dir = _script(tmp_path / name, 'variable t getenv TMPDIR\nprint "ODEC_TMP=${t}"\nshell ls ${t}\n'
+                                           f'print "{SENTINEL} lost=0"\n')
+        RunFolder(run_dir).run(LiggghtsProfile(), script="in.test")
+        screen = (run_dir / "screen.txt").read_text()
+        folder = Path(next(line for line in screen.splitlines() if line.startswith("ODEC_TMP=")).split("=", 1)[1])
+        assert folder.parent == Path(tempfile.gettempdir()) and folder.name.startswith("odec-ompi-")
+        assert any(line.startswith("ompi.") for line in screen.splitlines())  # Open MPI's session dir was in it
+        assert not folder.exists()  # and it went with the run
+        folders.append(folder)
+    assert folders[0] != folders[1]
+
+
 def test_error_line_is_quoted(tmp_path):
     run_dir = _script(tmp_path, f'run 10\nfrobnicate everything\nprint "{SENTINEL} lost=0"\n')
     with pytest.raises(LiggghtsRunError, match="ERROR: Unknown command") as info:

@@ -6,6 +6,7 @@ proves nothing. The profile only runs and judges: what a run's folder records ab
 by its folder (`odec.shear.folder.RunFolder`), from the outcome or the error the profile returns.
 """
 
+import contextlib
 import inspect
 import os
 import re
@@ -13,6 +14,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from dataclasses import dataclass
@@ -165,10 +167,11 @@ class LiggghtsProfile:
         """
         if self._version is None:
             # LIGGGHTS prints its version and then reads the (empty) input.
-            proc = subprocess.run(
-                [self.binary, "-log", "none"], input="", capture_output=True, text=True, errors="replace", timeout=60,
-                env=liggghts_environment(),
-            )
+            with private_session_dir(liggghts_environment()) as env:
+                proc = subprocess.run(
+                    [self.binary, "-log", "none"], input="", capture_output=True, text=True, errors="replace",
+                    timeout=60, env=env,
+                )
             lines = [l for l in proc.stdout.splitlines() if l.startswith("LIGGGHTS")]
             if not lines:
                 said = (proc.stdout + proc.stderr).strip().splitlines()
@@ -219,7 +222,7 @@ class LiggghtsProfile:
         screen_path = run_dir / "screen.txt"
         last_step = 0
         killed_by = None
-        with open(screen_path, "w", buffering=1) as screen:
+        with open(screen_path, "w", buffering=1) as screen, private_session_dir(env) as env:
             # stdbuf makes the binary's stdout line-buffered so progress and late errors are captured.
             command = [self.binary, "-in", script, "-log", "log.liggghts", "-echo", "none"]
             if self.ranks > 1:
@@ -419,6 +422,32 @@ def mpirun_environment():
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     return env
+
+
+@contextlib.contextmanager
+def private_session_dir(env):
+    """``env`` with a temporary folder of its own for Open MPI's session directory, removed afterwards.
+
+    Every LIGGGHTS process, even a serial one, starts Open MPI, which creates ``ompi.<host>.<uid>`` in the
+    temporary directory. Two processes started at the same moment race to create it and the loser aborts in
+    ``MPI_Init`` ("A call to mkdir was unable to create the desired directory ... File exists"; measured: the first
+    test of a two-worker campaign, open-mpi/ompi#8510). A folder per process has nothing to race for.
+
+    Parameters
+    ----------
+    env : dict of str to str
+        The environment to run in.
+
+    Yields
+    ------
+    dict of str to str
+        A copy of ``env`` whose ``TMPDIR`` and ``OMPI_MCA_orte_tmpdir_base`` name the folder.
+    """
+    base = tempfile.mkdtemp(prefix="odec-ompi-")
+    try:
+        yield {**env, "TMPDIR": base, "OMPI_MCA_orte_tmpdir_base": base}
+    finally:
+        shutil.rmtree(base, ignore_errors=True)
 
 
 def _accepts_state(callback):
