@@ -208,6 +208,30 @@ def test_a_shear_that_stops_after_its_peak_runs_in_whole_chunks_and_leaves_other
     assert "include         density.in" in script and "include         shear_stop.in" in script
 
 
+def test_a_settle_until_rest_runs_the_fixed_settle_in_chunks_and_leaves_other_runs_as_they_were():
+    from dataclasses import replace
+
+    from odec.shear.setup import SETTLE_CHUNKS, run_key
+
+    plain = ShearSettings()
+    resting = replace(plain, settle_until_rest=True)
+    before, after = make_input_set(plain, GrainShape.sphere()), make_input_set(resting, GrainShape.sphere())
+    assert "settle.in" not in before.files and "settle_until_rest" not in before.parameters["settings"]
+    assert "run             ${settle_steps}" in before.files["in.shear"]
+    assert "run             ${settle_steps}" not in after.files["in.shear"]
+    assert "include         settle.in" in after.files["in.shear"] and "settle.in" in after.files
+    assert after.parameters["settings"]["settle_until_rest"] is True
+    assert run_key(resting, GrainShape.sphere()) != run_key(plain, GrainShape.sphere())
+    variables = dict(line.split()[1::2] for line in after.files["params.in"].splitlines()
+                     if line.startswith("variable"))
+    steps, chunk, chunks = (int(variables[k]) for k in ("settle_steps", "settle_chunk", "settle_max_chunks"))
+    assert chunks == SETTLE_CHUNKS and chunk * chunks >= steps > (chunk - 1) * chunks  # at most the fixed settle
+    # grains grown in place have no settle stage: the setting changes nothing, not even their key
+    grown = replace(plain, generation_void_ratio=0.45)
+    assert run_key(replace(grown, settle_until_rest=True), GrainShape.sphere()) == run_key(grown, GrainShape.sphere())
+    assert "settle.in" not in make_input_set(replace(grown, settle_until_rest=True), GrainShape.sphere()).files
+
+
 def test_a_short_history_interval_gives_the_consolidation_criterion_a_window_of_a_whole_chunk():
     from dataclasses import replace
 

@@ -206,6 +206,24 @@ def test_a_shear_that_stops_after_its_peak_is_the_full_shear_cut_short(tmp_path)
     assert cut.summary.tau_peak_kpa == full.summary.tau_peak_kpa
 
 
+def test_a_settle_until_rest_ends_when_the_grains_are_at_rest_and_the_test_goes_on_from_there(tmp_path):
+    from odec.liggghts.parsers import parse_stage_costs
+
+    shape, _ = load_shape("daytona-beach-3d-1")
+    settings = ShearSettings(sigma_kpa=150.0, seed=2, settle_until_rest=True,
+                             **{**TINY, "shear_displacement_mm": 0.02})
+    result = run_shear_test(settings, shape, tmp_path / "resting")
+    folder = RunFolder(result.run_dir)
+    settled = folder.screen().settled
+    variables = folder.parameters["liggghts_variables"]
+    stages = parse_stage_costs((result.run_dir / "log.liggghts").read_text()).set_index("stage")
+    assert settled["at_rest"] == "1" and float(settled["ke_ratio"]) < variables["ke_tol"]
+    # it ended at a chunk's end, before the fixed settle's steps, and the test went on to its shear
+    assert stages.loc["settle", "steps"] % variables["settle_chunk"] == 0
+    assert stages.loc["settle", "steps"] < variables["settle_steps"]
+    assert result.final.grains == 64 and len(result.history) > 10
+
+
 def test_a_worker_takes_the_next_test_while_another_process_runs_one(tmp_path):
     # two campaign processes share a folder: a worker that meets a test the other process holds must run the next
     # test meanwhile, not wait (it once idled a core for 20 minutes), and read the held one once it is free

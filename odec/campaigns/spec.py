@@ -18,7 +18,8 @@ settings, validated on load. Every error names the file, the key path and what i
     [numerics]   timestep_fraction, inertial_number, history_rows
     [loading]    normal_load ("stress": sigma held on the shrinking shear plane; "force": the constant vertical
                  force sigma L W, stresses over the nominal area), target_void_ratio, generation_void_ratio
-                 ("settle": spheres and discs settle where the protocol would grow them), stop_after_peak
+                 ("settle": spheres and discs settle where the protocol would grow them), stop_after_peak,
+                 settle_until_rest
                  (the keys of [contact], [numerics] and [loading], and every setting's range, come from the
                  settings' schema, odec.shear.settings)
     [execution]  executor ("local" or "slurm"), workers (0: one per core), timeout_s, library (file)

@@ -12,6 +12,8 @@ The scripts in ``liggghts_templates/`` print, besides LIGGGHTS' own output:
 - ``ODEC_CONVERTED atoms=..``, ``ODEC_CONVERSION_RELAXED ...`` and ``ODEC_CONVERSION_UNLOADED unloaded=0|1 flid=..
   ftarget=.. zlid=.. ke=..``: the shape conversion of grown spheres into clumps (the sub-spheres inserted; the
   overlaps relaxed under the lid; the lid's unloading to the test's normal force ended, at it or not);
+- ``ODEC_SETTLED at_rest=0|1 step=.. ke_ratio=..``: a settle that ends once the grains are at rest ended, at
+  rest or after the fixed settle's steps;
 - ``ODEC_SHEAR_STOPPED early=0|1 travelled=..``: a shear that stops after its peak ended, early or at its full
   displacement;
 - ``ODEC_RUN_COMPLETE inserted=.. atoms=.. lost=.. ...``: the sentinel, the script's last line.
@@ -31,6 +33,7 @@ CONSOLIDATING = re.compile(r"^ODEC_CONSOLIDATING ferr=(\S+) force_tol=(\S+) ke_r
 CONSOLIDATED = re.compile(r"^ODEC_CONSOLIDATED (.*)$")
 DENSITY = re.compile(r"^ODEC_DENSI(?:TY|FIED) (.*)$")
 SHEAR_STOPPED = re.compile(r"^ODEC_SHEAR_STOPPED (.*)$")
+SETTLED = re.compile(r"^ODEC_SETTLED (.*)$")
 GROWN = re.compile(r"^ODEC_GROWN (.*)$")
 # the shape conversion's markers and the step each names
 CONVERSION_STEPS = {"ODEC_CONVERTED": "converted", "ODEC_CONVERSION_RELAXED": "relaxed",
@@ -68,7 +71,8 @@ class ScreenRecord:
     the fields of each ``ODEC_CONSOLIDATED``; ``inserted``: the counts of each insertion; ``sentinel``: the
     sentinel's fields, or None when it was never printed; ``densification``: the fields of each ``ODEC_DENSITY``
     and ``ODEC_DENSIFIED`` line, in order; ``shear_stop``: the fields of ``ODEC_SHEAR_STOPPED``, or None;
-    ``grown``: the fields of ``ODEC_GROWN``, or None; ``conversion``: the fields of the shape conversion's lines
+    ``grown``: the fields of ``ODEC_GROWN``, or None; ``settled``: the fields of ``ODEC_SETTLED``, or None (a
+    settle of fixed length, or none); ``conversion``: the fields of the shape conversion's lines
     by step (``converted``, ``relaxed``, ``unloaded``), empty for a test without one.
     """
 
@@ -81,6 +85,7 @@ class ScreenRecord:
     densification: tuple = ()
     shear_stop: dict | None = None
     grown: dict | None = None
+    settled: dict | None = None
     conversion: dict = field(default_factory=dict)
 
     @property
@@ -118,7 +123,7 @@ def parse_screen(text):
     ('ERROR: Lost atoms: original 800 current 799',)
     """
     errors, stages, consolidations, inserted, sentinel, densification, shear_stop = [], [], [], [], None, [], None
-    grown, conversion = None, {}
+    grown, settled, conversion = None, None, {}
     for line in text.splitlines():
         if line.lstrip().startswith("ERROR"):
             errors.append(line.strip())
@@ -142,6 +147,10 @@ def parse_screen(text):
         if match:
             shear_stop = fields_of(match.group(1))
             continue
+        match = SETTLED.match(line)
+        if match:
+            settled = fields_of(match.group(1))
+            continue
         match = GROWN.match(line)
         if match:
             grown = fields_of(match.group(1))
@@ -155,4 +164,4 @@ def parse_screen(text):
             inserted.append(int(match.group(1)))
     return ScreenRecord(tuple(errors), tuple(stages), tuple(consolidations), tuple(inserted), sentinel,
                         densification=tuple(densification), shear_stop=shear_stop, grown=grown,
-                        conversion=conversion)
+                        settled=settled, conversion=conversion)

@@ -252,6 +252,11 @@ class ShearSettings:
              "preparation_friction, in the box closed at the height that gives it (PFC's radius expansion, as the "
              "dissertation generated its samples); 3D clumps grow as spheres of their size, each then replaced by "
              "its clump at a random orientation (the dissertation's shape conversion); not for quasi-2D clumps")
+    settle_until_rest: bool = _setting(
+        False, kind=bool, option="--settle-until-rest", table="loading",
+        help="end the settle under gravity once the grains are at rest (their kinetic energy below the "
+             "consolidation's ke_tol of the target platen force times D50 at two checks in a row), at most the fixed "
+             "settle's steps; no effect on grains grown in place (generation_void_ratio)")
     stop_after_peak: bool = _setting(
         False, kind=bool, option="--stop-after-peak", table="loading",
         help="end the shear once the peak has passed: when the shear stress (mean over 1/40 of the path) has not "
@@ -337,6 +342,12 @@ class ShearSettings:
                 and self.consolidation_inertial_number != self.inertial_number)
 
     @property
+    def settles_until_rest(self):
+        """Whether the settle under gravity ends once the grains are at rest (``settle_until_rest`` on a sample that
+        settles; grains grown in place have no settle stage, and keep their inputs and key)."""
+        return self.settle_until_rest and self.generation_void_ratio is None
+
+    @property
     def servo_averages_force(self):
         """Whether the servo reads a moving mean of the platen force (``servo_window_steps`` of 2 or more) rather
         than each step's force (None or 1: the same test, with the same inputs and key)."""
@@ -357,6 +368,8 @@ class ShearSettings:
         # added later than the others: runs that do not use them keep their keys
         if data["target_void_ratio"] is None:
             del data["target_void_ratio"]
+        if not self.settles_until_rest:
+            del data["settle_until_rest"]
         if not data["stop_after_peak"]:
             del data["stop_after_peak"]
         if data["generation_void_ratio"] is None:

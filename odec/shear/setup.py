@@ -54,6 +54,10 @@ DENSITY_STOP_MARGIN = 0.005
 # box length. The curve then passes odec's peak test (analysis.peak_state): its maximum lies more than 10 % of the
 # path before the end and it has dropped, or flattened, since.
 STOP_CHUNKS = 40
+# Settle until at rest (settle.in, when settle_until_rest): the fixed settle (1.5 free-fall times of the fill
+# height) in SETTLE_CHUNKS chunks, the kinetic energy checked after each; the settle ends at the second check in a
+# row below the consolidation's ke_tol.
+SETTLE_CHUNKS = 20
 STOP_RISE = 0.01
 STOP_QUARTER = 0.25
 STOP_MIN_FRACTION = 0.1
@@ -599,6 +603,9 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         params.update(_density_variables(settings, shape, d, L, W))
     if settings.stop_after_peak:  # likewise
         params.update(_stop_variables(settings, d, L))
+    if settings.settles_until_rest:  # likewise
+        params["settle_chunk"] = int(math.ceil(params["settle_steps"] / SETTLE_CHUNKS))
+        params["settle_max_chunks"] = SETTLE_CHUNKS
     if settings.servo_averages_force:  # likewise
         params["servo_window"] = settings.servo_window_steps
     if settings.prepared_at_another_speed:  # likewise: the shear's own servo speed
@@ -617,6 +624,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         "consolidate.in": template_text("consolidate.in"),
         **({"density.in": template_text("density.in")} if settings.target_void_ratio is not None else {}),
         **({"shear_stop.in": template_text("shear_stop.in")} if settings.stop_after_peak else {}),
+        **({"settle.in": template_text("settle.in")} if settings.settles_until_rest else {}),
         **({"grow.in": template_text("grow.in")} if settings.generation_void_ratio is not None else {}),
         # a shape conversion grows spheres of the grains' sizes first, then replaces them (convert.in)
         "particles.in": (_particles_text(settings, GrainShape.sphere(), _sphere_seeds(settings, seeds),
@@ -687,7 +695,8 @@ def _script(settings, *, own_criterion_window=False, converts=False):
     (``shear_stop.in``) when it asks for that, and the consolidation criterion averaged over a window of its own
     (``cons_window`` history intervals, see `CRITERION_MIN_CHUNK_FRACTION`) when the history interval is short,
     and a servo on the platen force's moving mean (``servo_window`` steps) when the test asks for it, and the
-    shear's own servo speed (``vservo_shear``) when the sample is prepared as for another shear speed.
+    shear's own servo speed (``vservo_shear``) when the sample is prepared as for another shear speed, and a
+    settle in chunks that ends once the grains are at rest (``settle.in``) when it asks for that.
     Tests without any of these get the template as it is."""
     script = template_text("shear3d.in")
     if own_criterion_window:
@@ -704,6 +713,8 @@ def _script(settings, *, own_criterion_window=False, converts=False):
         script = script.replace(line, line + "include         density.in\n")
     if settings.stop_after_peak:
         script = script.replace(_one_line(script, "run             ${nshear}"), "include         shear_stop.in\n")
+    if settings.settles_until_rest:
+        script = script.replace(_one_line(script, "run             ${settle_steps}"), "include         settle.in\n")
     if settings.generation_void_ratio is not None:
         last = _one_line(script, "run             ${settle_steps}")
         start = script.index(_one_line(script, "# ---- settle: grains fall"))
