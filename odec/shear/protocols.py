@@ -45,9 +45,11 @@ SERVO_WINDOW_2D = 50
 # Shear speed: the dissertation's "5e-3 m/step" has no physical time. The quasi-2D layer shears at an inertial
 # number of 4e-3, quasi-static (mu(I) = mu_s + b I with b of order 1 adds well under a degree). The 3D box shears
 # twice as fast, at 8e-3, from a sample prepared as for a shear at 4e-3 (its servo speed, consolidation chunks and
-# history interval): table 7.2's grids sheared from the same samples at 2e-3, 4e-3 and 8e-3 show no trend with
-# the speed (docs/validation/speed/), and 8e-3 takes 0.66 of a Daytona test's steps. Prepared at 8e-3 too, the
-# servo's gain doubles and a 250 kPa Daytona sample never consolidated (same page).
+# history interval): table 7.2's grids sheared from the same samples at 4e-3 and 8e-3 give the same angles
+# (docs/validation/speed/), and 8e-3 takes 0.66 of a Daytona test's steps. The spheres show no trend from 2e-3
+# to 8e-3; the Daytona clumps' peaks at 2e-3 are about 8 % lower than at 4e-3 (about 2 degrees, same page), so
+# their angle is not shown to be quasi-static. Prepared at 8e-3 too, the servo's gain doubles and a 250 kPa
+# Daytona sample never consolidated (same page).
 INERTIAL_NUMBER = 4e-3
 INERTIAL_NUMBER_3D = 8e-3
 PREPARATION_INERTIAL_NUMBER = INERTIAL_NUMBER  # the 3D test's preparation (consolidation_inertial_number)
