@@ -443,6 +443,21 @@ def test_the_report_says_which_samples_fall_short_of_astm_d3080_and_how(tmp_path
     assert "every sample meets ASTM D3080" in convergence_notes(campaign, table.iloc[2:])[0]
 
 
+def test_the_report_says_when_the_peaks_lie_far_from_a_line_through_the_origin(tmp_path):
+    # the main job's 200-clump Daytona sample, 1.4 largest grains high: tau/sigma 2.07 at 100 kPa and 1.39 at 200
+    from odec.campaigns.report import ORIGIN_ENVELOPE_MIN_R2, convergence_notes
+
+    campaign = load_campaign(tiny(tmp_path, assemblies=3))
+    row = {"material": "daytona", "dimension": 3, "grains": 40000, "peaks_not_reached": 0, "tests": 9,
+           "tests_planned": 9, "tests_rejected": 0, "width_per_largest_grain": 40.0, "height_per_largest_grain": 7.5}
+    poor = pd.DataFrame([dict(row, r2_peak_pooled=-0.44, c_peak_pooled_kpa=135.6)])
+    notes = convergence_notes(campaign, poor)
+    assert len(notes) == 1 and notes[0].startswith("daytona 3D, 40000 grains: the peaks lie far from a line")
+    assert "R² -0.44" in notes[0] and "136 kPa" in notes[0]
+    fair = pd.DataFrame([dict(row, r2_peak_pooled=ORIGIN_ENVELOPE_MIN_R2, c_peak_pooled_kpa=20.0)])
+    assert "every sample meets ASTM D3080" in convergence_notes(campaign, fair)[0]
+
+
 def test_runs_start_costliest_first_or_assembly_by_assembly():
     from odec.shear.executor import estimated_cost, start_order
 

@@ -310,10 +310,17 @@ def _sample_picture(stem, assemblies, out):
     return write_bytes_atomic(out / f"sample-{stem}.png", (test.run_dir / "sample.png").read_bytes())
 
 
+# Below this R^2, the envelope through the origin of a group's peaks (all assemblies pooled) describes them
+# poorly: the committed validation's three-assembly grids pool to 0.70-0.90 (the assemblies' scatter), while a
+# 200-clump sample 1.4 largest grains high gave -0.44 (tau/sigma 2.07 at 100 kPa, 1.39 at 200).
+ORIGIN_ENVELOPE_MIN_R2 = 0.5
+
+
 def convergence_notes(campaign, table):
     """Plain sentences on what a campaign's angles can and cannot claim.
 
-    Samples below ASTM D3080's size rule, peaks not reached, rejected tests, and too few assemblies for an interval.
+    Samples below ASTM D3080's size rule, peaks not reached, rejected tests, peaks far from a line through the
+    origin (`ORIGIN_ENVELOPE_MIN_R2`), and too few assemblies for an interval.
 
     Parameters
     ----------
@@ -347,6 +354,12 @@ def convergence_notes(campaign, table):
             notes.append(f"{group}: {r['peaks_not_reached']} of {r['tests']} tests did not reach their peak (still "
                          "rising when they stopped, or no lasting drop nor settled plateau after the maximum: below), "
                          "so the angle is a lower bound (≥)")
+        r2, cohesion = r.get("r2_peak_pooled", math.nan), r.get("c_peak_pooled_kpa", math.nan)
+        if math.isfinite(r2) and r2 < ORIGIN_ENVELOPE_MIN_R2:
+            notes.append(f"{group}: the peaks lie far from a line through the origin (R² {r2:.2f} for the envelope "
+                         f"through the origin, all assemblies pooled; a line with an intercept meets the axis at "
+                         f"{cohesion:.0f} kPa, a cohesion a dry sand does not have), so the angle depends on the "
+                         "stresses chosen; a sample too small for its grains is the first suspect")
         if r["tests_rejected"]:
             notes.append(f"{group}: {r['tests_rejected']} tests left out of the envelopes (below)")
         if r["tests"] < r["tests_planned"]:
