@@ -3,7 +3,8 @@
 an inertial number of 4e-3, the dissertation protocol's 3D shear speed when they ran (speed/table7_2-i4e-3/; for
 Daytona also the same keys run again on a second machine by the size study), beside the same grids from the same
 samples sheared twice as fast (speed/daytona-3d-i8e-3/, speed/spheres-3d-i8e-3/: the protocol's 3D speed now, and
-table 7.2's runs) and half as fast (speed/daytona-3d-i2e-3/, speed/spheres-3d-i2e-3/).
+table 7.2's runs), half as fast (speed/daytona-3d-i2e-3/, speed/spheres-3d-i2e-3/) and, for Daytona, a quarter as
+fast (speed/daytona-3d-i1e-3/, the tests run so far).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
     .venv/bin/python scripts/speed_summary.py --collect   # first stages.csv, from the run folders
@@ -31,10 +32,12 @@ PAGE = VALIDATION / "speed" / "README.md"
 GRAINS = 800
 # per material: name, inertial number and committed folder of each grid (those at 4e-3 sheared at the speed their
 # samples are prepared for, the others at another speed from the same samples; 8e-3 is the protocol's 3D speed, and
-# its grids are table 7.2's runs); every grid holds the nine tests of table 7.2's labels for the material
+# its grids are table 7.2's runs); every grid holds tests of table 7.2's labels for the material (the nine, or, at
+# 1e-3, those run so far)
 FIRST = VALIDATION / "speed" / "table7_2-i4e-3"
 GRIDS = {"daytona": (("4e-3, first table 7.2", 4e-3, FIRST),
                      ("4e-3, size study", 4e-3, VALIDATION / "rev" / "daytona-3d"),
+                     ("1e-3", 1e-3, VALIDATION / "speed" / "daytona-3d-i1e-3"),
                      ("2e-3", 2e-3, VALIDATION / "speed" / "daytona-3d-i2e-3"),
                      ("8e-3, table 7.2", 8e-3, VALIDATION / "speed" / "daytona-3d-i8e-3")),
          "spheres": (("4e-3, first table 7.2", 4e-3, FIRST),
