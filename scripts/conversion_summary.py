@@ -1,7 +1,8 @@
 """Rewrite the tables of the shape-conversion study (docs/validation/conversion/README.md, between its
 ``<!-- conversion -->`` and ``<!-- tangles -->`` markers) from the committed files: table 7.2's Daytona grid at
-4e-3, as first committed (speed/table7_2-i4e-3/, clumps settled under gravity), beside the same grid with the samples made by Das's shape conversion
-(conversion/daytona-3d/), and how deeply the grains of either interpenetrate (interpenetration.csv).
+4e-3, as first committed (speed/table7_2-i4e-3/, clumps settled under gravity), beside the same grid with the
+samples made by Das's shape conversion (conversion/daytona-3d/), and how deeply the grains of either
+interpenetrate (interpenetration.csv).
 
     .venv/bin/python scripts/conversion_summary.py                # the tables, from the committed files
     .venv/bin/python scripts/conversion_summary.py --collect      # first interpenetration.csv, from the run folders

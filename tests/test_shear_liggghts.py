@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from odec.errors import LiggghtsRunError
-from odec.liggghts.parsers import parse_dump_custom, parse_fix_print
+from odec.liggghts.parsers import parse_dump_custom, parse_fix_print, parse_stage_costs
 from odec.shear.folder import RunFolder
 from odec.shear.gradation import Gradation
 from odec.shear.run import load_shape, read_shear_test, run_shear_test
@@ -207,8 +207,6 @@ def test_a_shear_that_stops_after_its_peak_is_the_full_shear_cut_short(tmp_path)
 
 
 def test_a_settle_until_rest_ends_when_the_grains_are_at_rest_and_the_test_goes_on_from_there(tmp_path):
-    from odec.liggghts.parsers import parse_stage_costs
-
     shape, _ = load_shape("daytona-beach-3d-1")
     settings = ShearSettings(sigma_kpa=150.0, seed=2, settle_until_rest=True,
                              **{**TINY, "shear_displacement_mm": 0.02})

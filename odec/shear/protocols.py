@@ -48,9 +48,9 @@ SERVO_WINDOW_2D = 50
 # history interval): table 7.2's grids sheared from the same samples at 4e-3 and 8e-3 give the same angles
 # (docs/validation/speed/), and 8e-3 takes 0.66 of a Daytona test's steps. The spheres show no trend from 2e-3
 # to 8e-3; the Daytona clumps' peaks at 2e-3 are about 8 % lower than at 4e-3 and 8e-3 (about 2 degrees, same
-# page), and at 1e-3 (two assemblies) within 4 % of 2e-3's: their angle levels off at or below 2e-3, so at 8e-3 it is likely
-# about 2 degrees high. Prepared at 8e-3 too, the servo's gain doubles and a 250 kPa
-# Daytona sample never consolidated (same page).
+# page), and at 1e-3 (two assemblies) within 4 % of 2e-3's: their angle levels off at or below 2e-3, so at 8e-3
+# it is likely about 2 degrees high. Prepared at 8e-3 too, the servo's gain doubles and a 250 kPa Daytona sample
+# never consolidated (same page).
 INERTIAL_NUMBER = 4e-3
 INERTIAL_NUMBER_3D = 8e-3
 PREPARATION_INERTIAL_NUMBER = INERTIAL_NUMBER  # the 3D test's preparation (consolidation_inertial_number)

@@ -54,13 +54,13 @@ DENSITY_STOP_MARGIN = 0.005
 # box length. The curve then passes odec's peak test (analysis.peak_state): its maximum lies more than 10 % of the
 # path before the end and it has dropped, or flattened, since.
 STOP_CHUNKS = 40
+STOP_RISE = 0.01
+STOP_QUARTER = 0.25
+STOP_MIN_FRACTION = 0.1
 # Settle until at rest (settle.in, when settle_until_rest): the fixed settle (1.5 free-fall times of the fill
 # height) in SETTLE_CHUNKS chunks, the kinetic energy checked after each; the settle ends at the second check in a
 # row below the consolidation's ke_tol.
 SETTLE_CHUNKS = 20
-STOP_RISE = 0.01
-STOP_QUARTER = 0.25
-STOP_MIN_FRACTION = 0.1
 # The consolidation criterion (consolidate.in) judges the platen force averaged over the last history interval when
 # that interval is at least CRITERION_MIN_CHUNK_FRACTION of a consolidation chunk, and over as many history
 # intervals as make one whole chunk when it is shorter. On a servoed platen the force can run a limit cycle whose
