@@ -15,7 +15,8 @@ A lever that loses grains or fails is reported as such; a finished test whose no
 its cost and marked rejected. Two tests run at once (``--workers``), as a campaign does. ``previous`` is the
 protocol as its first table 7.2 ran it (sheared at an inertial number of 4e-3, docs/validation/speed/table7_2-i4e-3),
 and the levers named after one change are that plus the change; ``current`` is the protocol as it is now (sheared
-at 8e-3 from samples prepared as at 4e-3, the ``inertial-8e-3`` lever), and the clump and ranks levers are that.
+at 2e-3 from samples prepared as at 4e-3, the ``inertial-2e-3`` lever: the fastest shear the speed study calls
+quasi-static for the clumps), and the clump and ranks levers are that.
 
     .venv/bin/python benchmarks/shear_cost.py [--grains 200 --box-mm 2 --shear-mm 0.3 --levers base walls-10x]
     .venv/bin/python benchmarks/shear_cost.py --levers current clump-s30 clump-s20 clump-s10
@@ -45,8 +46,11 @@ LEVERS = {
                   [*PREVIOUS, "--wall-stiffness", "5000"], {}),
     "walls-10x-gap-0.02": ("walls 10 x, gap 0.02 mm (previous)",
                            [*PREVIOUS, "--wall-stiffness", "5000", "--gap-mm", "0.02"], {}),
-    "inertial-8e-3": ("shear twice as fast (inertial number 8e-3), prepared as at 4e-3: the protocol's since",
+    "inertial-8e-3": ("shear twice as fast (inertial number 8e-3), prepared as at 4e-3: the protocol's for a while, "
+                      "about 2 degrees above the slower shears' Daytona angle",
                       [*PREVIOUS, "--inertial-number", "8e-3", "--consolidation-inertial-number", "4e-3"], {}),
+    "inertial-2e-3": ("shear half as fast (inertial number 2e-3), prepared as at 4e-3: the protocol's now",
+                      [*PREVIOUS, "--inertial-number", "2e-3", "--consolidation-inertial-number", "4e-3"], {}),
     "skin-0.05": ("neighbour skin 0.05 D50 instead of 0.1 (previous)", PREVIOUS, {"SKIN_FRACTION": 0.05}),
     "skin-0.2": ("neighbour skin 0.2 D50 instead of 0.1 (previous)", PREVIOUS, {"SKIN_FRACTION": 0.2}),
 }
@@ -59,7 +63,7 @@ for _spheres in (30, 20, 10):
 LEVERS["ranks-2"] = ("the dissertation protocol on 2 MPI ranks (run with --workers 1: one test on the machine)",
                      ["--ranks", "2"], {})
 DEFAULT_LEVERS = ["previous", "current", "timestep-0.3", "walls-10x", "walls-10x-gap-0.02", "inertial-8e-3",
-                  "skin-0.05", "skin-0.2"]
+                  "inertial-2e-3", "skin-0.05", "skin-0.2"]
 FULL_GRAINS, FULL_SHEAR_MM = 800, 2.1  # table 7.2's Daytona test
 
 _RUNNER = ("import sys, json; import odec.shear.setup as setup\n"

@@ -2,9 +2,9 @@
 ``<!-- speed-daytona -->`` and ``<!-- speed-spheres -->`` markers) from the committed files: table 7.2's grids at
 an inertial number of 4e-3, the dissertation protocol's 3D shear speed when they ran (speed/table7_2-i4e-3/; for
 Daytona also the same keys run again on a second machine by the size study), beside the same grids from the same
-samples sheared twice as fast (speed/daytona-3d-i8e-3/, speed/spheres-3d-i8e-3/: the protocol's 3D speed now, and
-table 7.2's runs), half as fast (speed/daytona-3d-i2e-3/, speed/spheres-3d-i2e-3/) and, for Daytona, a quarter as
-fast (speed/daytona-3d-i1e-3/, the tests run so far).
+samples sheared twice as fast (speed/daytona-3d-i8e-3/, speed/spheres-3d-i8e-3/: table 7.2's runs until the
+protocol's 3D shear went to 2e-3), half as fast (speed/daytona-3d-i2e-3/, speed/spheres-3d-i2e-3/: the protocol's
+3D speed now, and table 7.2's runs) and, for Daytona, a quarter as fast (speed/daytona-3d-i1e-3/).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
     .venv/bin/python scripts/speed_summary.py --collect   # first stages.csv, from the run folders
@@ -31,18 +31,18 @@ VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "speed" / "README.md"
 GRAINS = 800
 # per material: name, inertial number and committed folder of each grid (those at 4e-3 sheared at the speed their
-# samples are prepared for, the others at another speed from the same samples; 8e-3 is the protocol's 3D speed, and
-# its grids are table 7.2's runs); every grid holds tests of table 7.2's labels for the material (the nine, or, at
-# 1e-3, those run so far)
+# samples are prepared for, the others at another speed from the same samples; 2e-3 is the protocol's 3D speed, and
+# its grids are table 7.2's runs); every grid holds tests of table 7.2's labels for the material (the nine, or
+# those run so far)
 FIRST = VALIDATION / "speed" / "table7_2-i4e-3"
 GRIDS = {"daytona": (("4e-3, first table 7.2", 4e-3, FIRST),
                      ("4e-3, size study", 4e-3, VALIDATION / "rev" / "daytona-3d"),
                      ("1e-3", 1e-3, VALIDATION / "speed" / "daytona-3d-i1e-3"),
-                     ("2e-3", 2e-3, VALIDATION / "speed" / "daytona-3d-i2e-3"),
-                     ("8e-3, table 7.2", 8e-3, VALIDATION / "speed" / "daytona-3d-i8e-3")),
+                     ("2e-3, table 7.2", 2e-3, VALIDATION / "speed" / "daytona-3d-i2e-3"),
+                     ("8e-3", 8e-3, VALIDATION / "speed" / "daytona-3d-i8e-3")),
          "spheres": (("4e-3, first table 7.2", 4e-3, FIRST),
-                     ("2e-3", 2e-3, VALIDATION / "speed" / "spheres-3d-i2e-3"),
-                     ("8e-3, table 7.2", 8e-3, VALIDATION / "speed" / "spheres-3d-i8e-3"))}
+                     ("2e-3, table 7.2", 2e-3, VALIDATION / "speed" / "spheres-3d-i2e-3"),
+                     ("8e-3", 8e-3, VALIDATION / "speed" / "spheres-3d-i8e-3"))}
 CORES = 2
 # the grid whose tests consolidate the fast grid's samples (the fast grid prepares as at 4e-3): clump runs are
 # reproducible on one kind of machine only, and this machine is the size study's kind (the fast grid's

@@ -65,24 +65,25 @@ def test_the_servo_studies_differ_from_the_dissertation_grids_in_the_servo_alone
         assert replace(run.settings, servo_window_steps=50) == window[label].settings, label
 
 
-def test_the_dissertation_protocol_shears_its_3d_samples_twice_as_fast_as_it_prepares_them():
-    # docs/validation/speed/: no trend of the angle between 2e-3 and 8e-3; prepared at 8e-3 too, a Daytona sample
-    # never consolidated, so the servo, the consolidation's chunks and the history interval stay at 4e-3
+def test_the_dissertation_protocol_shears_its_3d_samples_half_as_fast_as_it_prepares_them():
+    # docs/validation/speed/: the Daytona clumps' angle levels off at 2e-3 (1e-3 gives what 2e-3 gives, 4e-3 and
+    # 8e-3 about 2 degrees more); prepared at 8e-3, a Daytona sample never consolidated, so the servo, the
+    # consolidation's chunks and the history interval stay at 4e-3
     p = get_protocol("dissertation")
     s3, s2 = p.shear_settings(3), p.shear_settings(2)
-    assert (s3.inertial_number, s3.consolidation_inertial_number) == (8e-3, 4e-3) and s3.prepared_at_another_speed
+    assert (s3.inertial_number, s3.consolidation_inertial_number) == (2e-3, 4e-3) and s3.prepared_at_another_speed
     assert s2.inertial_number == 4e-3 and not s2.prepared_at_another_speed
     # a user's own speed keeps the protocol's preparation; giving both speeds equal prepares at that speed
-    assert p.shear_settings(3, inertial_number=2e-3).consolidation_inertial_number == 4e-3
+    assert p.shear_settings(3, inertial_number=8e-3).consolidation_inertial_number == 4e-3
     own = p.shear_settings(3, inertial_number=2e-3, consolidation_inertial_number=2e-3)
     assert not own.prepared_at_another_speed and "consolidation_inertial_number" not in own.as_dict()
 
 
-def test_table_7_2_is_the_speed_studys_grids_at_8e_3_and_its_first_grid_the_one_at_4e_3():
-    """docs/validation/table7_2/ holds the speed study's 8e-3 runs, key for key; the studies that compare with
+def test_table_7_2_is_the_speed_studys_grids_at_2e_3_and_its_first_grid_the_one_at_4e_3():
+    """docs/validation/table7_2/ holds the speed study's 2e-3 runs, key for key; the studies that compare with
     table 7.2 at 4e-3 compare with workflows/speed/table7_2-i4e-3.toml, which differs in the shear speed alone."""
     table72 = {r.key: r for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_2.toml"))}
-    fast = [r for name in ("daytona-3d-i8e-3", "spheres-3d-i8e-3")
+    fast = [r for name in ("daytona-3d-i2e-3", "spheres-3d-i2e-3")
             for r in plan_campaign(load_campaign(REPO / "workflows" / "speed" / f"{name}.toml"))]
     assert {r.key: r.label for r in fast} == {key: r.label for key, r in table72.items()}
     first = {r.label: r for r in plan_campaign(load_campaign(REPO / "workflows" / "speed" / "table7_2-i4e-3.toml"))}

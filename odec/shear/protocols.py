@@ -44,15 +44,14 @@ PLATEN_STIFFNESS_FACTOR = 10.0
 SERVO_WINDOW_2D = 50
 # Shear speed: the dissertation's "5e-3 m/step" has no physical time. The quasi-2D layer shears at an inertial
 # number of 4e-3, quasi-static (mu(I) = mu_s + b I with b of order 1 adds well under a degree). The 3D box shears
-# twice as fast, at 8e-3, from a sample prepared as for a shear at 4e-3 (its servo speed, consolidation chunks and
-# history interval): table 7.2's grids sheared from the same samples at 4e-3 and 8e-3 give the same angles
-# (docs/validation/speed/), and 8e-3 takes 0.66 of a Daytona test's steps. The spheres show no trend from 2e-3
-# to 8e-3; the Daytona clumps' peaks at 2e-3 are about 8 % lower than at 4e-3 and 8e-3 (about 2 degrees, same
-# page), and at 1e-3 (two assemblies) within 4 % of 2e-3's: their angle levels off at or below 2e-3, so at 8e-3
-# it is likely about 2 degrees high. Prepared at 8e-3 too, the servo's gain doubles and a 250 kPa Daytona sample
-# never consolidated (same page).
+# at 2e-3, from a sample prepared as for a shear at 4e-3 (its servo speed, consolidation chunks and history
+# interval): table 7.2's Daytona grid sheared from the same samples at 4e-3 and 8e-3 gives the same angle, at 2e-3
+# eight of its nine peaks are lower (mean 0.92 times, about 2 degrees), and at 1e-3 each peak is within 4 % of
+# 2e-3's (docs/validation/speed/): the clumps' angle levels off at 2e-3, so that is the fastest shear the evidence
+# calls quasi-static. The spheres show no trend from 2e-3 to 8e-3. Prepared at 8e-3, the servo's gain doubles and
+# a 250 kPa Daytona sample never consolidated (same page).
 INERTIAL_NUMBER = 4e-3
-INERTIAL_NUMBER_3D = 8e-3
+INERTIAL_NUMBER_3D = 2e-3
 PREPARATION_INERTIAL_NUMBER = INERTIAL_NUMBER  # the 3D test's preparation (consolidation_inertial_number)
 # The gap between the box halves is not stated; every material gets the same one, just below the smallest
 # sub-sphere of the Daytona clumps (table 7.8: 0.049 mm across in the smallest size class of D50 0.375 mm, Cu 1.5).
@@ -312,7 +311,7 @@ PROTOCOLS = {
         description="Das, chapter 7: linear contacts (PFC's kn = ks = 1e3 N/m in 3D, 1e7 N/m per m in 2D), "
                     "friction 0.5, 800 grains in 4 x 4 mm (3D) and 416 discs in 12 mm (2D), D50 0.375 mm, "
                     "spheres and discs grown in place at e = 0.45 (3D) and 0.30 (2D), clumps settled, "
-                    "constant vertical force, sheared at an inertial number of 8e-3 (3D, from samples prepared as "
+                    "constant vertical force, sheared at an inertial number of 2e-3 (3D, from samples prepared as "
                     "at 4e-3) and 4e-3 (2D), three assemblies",
         settings={
             # clumps settle at the test's friction (LIGGGHTS cannot grow multisphere bodies in place): packing
