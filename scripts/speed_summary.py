@@ -4,7 +4,10 @@ an inertial number of 4e-3, the dissertation protocol's 3D shear speed when they
 Daytona also the same keys run again on a second machine by the size study), beside the same grids from the same
 samples sheared twice as fast (speed/daytona-3d-i8e-3/, speed/spheres-3d-i8e-3/: table 7.2's runs until the
 protocol's 3D shear went to 2e-3), half as fast (speed/daytona-3d-i2e-3/, speed/spheres-3d-i2e-3/: the protocol's
-3D speed now, and table 7.2's runs) and, for Daytona, a quarter as fast (speed/daytona-3d-i1e-3/).
+3D speed now, and table 7.2's runs) and, for Daytona, a quarter as fast (speed/daytona-3d-i1e-3/); and, between
+``<!-- speed-size -->`` markers, the size study's 1600-clump Daytona row (rev/daytona-3d/, at 4e-3) beside the same
+samples sheared at 2e-3 (speed/daytona-3d-1600g-i2e-3/), and between ``<!-- speed-2d -->`` markers table 7.1's
+quasi-2D grid at 4e-3 (servo/table7_1-window/) beside the same samples sheared at 2e-3 (speed/table7_1-i2e-3/).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
     .venv/bin/python scripts/speed_summary.py --collect   # first stages.csv, from the run folders
@@ -48,6 +51,16 @@ CORES = 2
 # reproducible on one kind of machine only, and this machine is the size study's kind (the fast grid's
 # daytona-3d-200kPa-a1 consolidated to the size study's sample byte for byte); spheres on every machine
 PAIRED_WITH = {"daytona": 1, "spheres": 0}
+# the sample size at the protocol's speed: the size study's 1600-clump Daytona row (at 4e-3) and the same samples
+# sheared at 2e-3 (workflows/speed/daytona-3d-1600g-i2e-3.toml), the assemblies run so far
+SIZE_GRAINS = 1600
+SIZE_GRIDS = (("1600 clumps, 4e-3, size study", 4e-3, VALIDATION / "rev" / "daytona-3d"),
+              ("1600 clumps, 2e-3", 2e-3, VALIDATION / "speed" / "daytona-3d-1600g-i2e-3"))
+# the quasi-2D layer: table 7.1's grid under the protocol as it is now (the servo study's, at 4e-3) and the same
+# samples sheared at 2e-3 (workflows/speed/table7_1-i2e-3.toml)
+GRAINS_2D = 416
+GRIDS_2D = (("table 7.1, 4e-3 (servo study)", 4e-3, VALIDATION / "servo" / "table7_1-window"),
+            ("table 7.1, 2e-3", 2e-3, VALIDATION / "speed" / "table7_1-i2e-3"))
 STAGES = VALIDATION / "speed" / "stages.csv"
 PAIRED = "daytona-3d-200kPa-a1"  # the test run at either speed on one machine
 # the campaign folders whose Daytona runs --collect reads, by inertial number
@@ -60,14 +73,14 @@ def _label(label):
     return label.replace(f"-{GRAINS}g-", "-")
 
 
-def _grid(folder, material):
-    """The grid's angles.csv row and its runs of 800 grains of ``material``, or None when it has not run."""
+def _grid(folder, material, grains=GRAINS):
+    """The grid's angles.csv row and its runs of ``grains`` grains of ``material``, or None when it has not run."""
     if not (folder / "angles.csv").exists():
         return None
     angles = pd.read_csv(folder / "angles.csv")
-    row = angles[(angles["material"] == material) & (angles["grains"] == GRAINS)].iloc[0]
+    row = angles[(angles["material"] == material) & (angles["grains"] == grains)].iloc[0]
     results = pd.read_csv(folder / "results.csv", dtype={"key": str})
-    runs = results[(results["material"] == material) & (results["grains"] == GRAINS)].copy()
+    runs = results[(results["material"] == material) & (results["grains"] == grains)].copy()
     runs["label"] = runs["label"].map(_label)
     return row, runs.set_index("label")
 
@@ -116,6 +129,46 @@ def runs_table(material):
         row += [reached_cell(grid[1].loc[label]) if label in grid[1].index else "-" for _, grid in others]
         row.append(" / ".join(cell(grid, "void_ratio_consolidated", "{:.4f}") for _, grid in done))
         lines.append(f"| {label} | " + " | ".join(row) + " |")
+    return lines
+
+
+def _speed(inertial):
+    """An inertial number as the page writes it: 0.002 -> "2e-3"."""
+    mantissa, exponent = f"{inertial:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def paired_table(grids, materials, grains):
+    """Two grids of ``grains`` grains side by side for each of ``materials``, then test by test (the faster grid's
+    test against the slower one's on the same sample), as a list of lines. ``grids`` is ((name, inertial number,
+    folder) of the grid at the preparation's speed, the same of the grid at another speed)."""
+    lines = ["| material | grid | inertial number | tests | φ peak (°, mean ± 95 % CI) | per assembly (°) "
+             "| φ residual (°) | peaks not reached | void ratio consolidated | lowest dz (mm) | final dz (mm) "
+             "| σ off its target (%) | LIGGGHTS s per test |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    found = {}
+    for material in materials:
+        for name, inertial, folder in grids:
+            grid = found[material, name] = _grid(folder, material, grains)
+            lines.append(f"| {material} | {name} | {inertial:g} | not run yet | | | | | | | | | |" if grid is None
+                         else f"| {material} | {name} | {inertial:g} | {grid_cells(*grid)} |")
+    (slow_name, slow_i, _), (fast_name, fast_i, _) = grids
+    slow_i, fast_i = _speed(slow_i), _speed(fast_i)
+    lines += ["", f"| test | τ peak (kPa), {slow_name} | τ peak (kPa), {fast_name} | {fast_i} / {slow_i} "
+                  f"| peak at (mm), {slow_i} / {fast_i} | peak reached, {slow_i} | peak reached, {fast_i} "
+                  f"| void ratio consolidated, {slow_i} / {fast_i} |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for material in materials:
+        slow, fast = found[material, slow_name], found[material, fast_name]
+        if slow is None or fast is None:
+            continue
+        for label, run in fast[1].iterrows():
+            base = slow[1].loc[label]
+            lines.append(f"| {label} | {base.tau_peak_kpa:.1f} | {run.tau_peak_kpa:.1f} | "
+                         f"{run.tau_peak_kpa / base.tau_peak_kpa:.3f} | "
+                         f"{base.displacement_at_peak_mm:.2f} / {run.displacement_at_peak_mm:.2f} | "
+                         f"{reached_cell(base)} | {reached_cell(run)} | "
+                         f"{base.void_ratio_consolidated:.4f} / {run.void_ratio_consolidated:.4f} |")
     return lines
 
 
@@ -168,6 +221,8 @@ def page_text():
     text = replace_marked(PAGE, text, "speed", grid_table())
     for material in GRIDS:
         text = replace_marked(PAGE, text, f"speed-{material}", runs_table(material))
+    text = replace_marked(PAGE, text, "speed-size", paired_table(SIZE_GRIDS, ["daytona"], SIZE_GRAINS))
+    text = replace_marked(PAGE, text, "speed-2d", paired_table(GRIDS_2D, ["daytona", "discs"], GRAINS_2D))
     return replace_marked(PAGE, text, "speed-stages", stage_table())
 
 
