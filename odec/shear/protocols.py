@@ -46,10 +46,11 @@ SERVO_WINDOW_2D = 50
 # number of 4e-3, quasi-static (mu(I) = mu_s + b I with b of order 1 adds well under a degree). The 3D box shears
 # at 2e-3, from a sample prepared as for a shear at 4e-3 (its servo speed, consolidation chunks and history
 # interval): table 7.2's Daytona grid sheared from the same samples at 4e-3 and 8e-3 gives the same angle, at 2e-3
-# eight of its nine peaks are lower (mean 0.92 times, about 2 degrees), and at 1e-3 each peak is within 4 % of
-# 2e-3's (docs/validation/speed/): the clumps' angle levels off at 2e-3, so that is the fastest shear the evidence
-# calls quasi-static. The spheres show no trend from 2e-3 to 8e-3. Prepared at 8e-3, the servo's gain doubles and
-# a 250 kPa Daytona sample never consolidated (same page).
+# eight of its nine peaks are lower (mean 0.92 times, about 2 degrees), and at 1e-3 each peak is 0.95-1.04 times
+# 2e-3's, the angle 0.2 degrees apart (docs/validation/speed/): the clumps' angle levels off at 2e-3, so that is
+# the fastest shear the evidence calls quasi-static. The spheres show no trend from 2e-3 to 8e-3, nor the layer's
+# fluctuating maxima from 2e-3 to 4e-3 (same page). Prepared at 8e-3, the servo's gain doubles and a 250 kPa
+# Daytona sample never consolidated (same page).
 INERTIAL_NUMBER = 4e-3
 INERTIAL_NUMBER_3D = 2e-3
 PREPARATION_INERTIAL_NUMBER = INERTIAL_NUMBER  # the 3D test's preparation (consolidation_inertial_number)
