@@ -10,12 +10,14 @@ samples sheared at 2e-3 (speed/daytona-3d-1600g-i2e-3/), and between ``<!-- spee
 quasi-2D grid at 4e-3 (servo/table7_1-window/) beside the same samples sheared at 2e-3 (speed/table7_1-i2e-3/).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
-    .venv/bin/python scripts/speed_summary.py --collect   # first stages.csv, from the run folders
+    .venv/bin/python scripts/speed_summary.py --collect   # first the stages files, from the run folders
 
 ``--collect`` reads LIGGGHTS' loop times per stage (`odec.liggghts.parsers.parse_stage_costs`) from the log of every
-complete Daytona run on this machine of the fast grid (odec-campaigns/speed/daytona-3d-i8e-3) and of table 7.2
-at 4e-3 (odec-campaigns/speed/table7_2-i4e-3), and writes stages.csv (the ``<!-- speed-stages -->`` table). The prose around the tables
-is not touched.
+complete Daytona run on this machine of the campaign folders of `STAGE_TABLES`: the fast grid
+(odec-campaigns/speed/daytona-3d-i8e-3) and table 7.2 at 4e-3 (odec-campaigns/speed/table7_2-i4e-3) for stages.csv
+(the ``<!-- speed-stages -->`` table), and table 7.2's folder (odec-campaigns/table7_2, its runs at 8e-3 and at
+2e-3) for stages-2e-3.csv (``<!-- speed-stages-now -->``). A file whose folders are absent is left as it is. The
+prose around the tables is not touched.
 """
 
 import sys
@@ -63,9 +65,14 @@ GRIDS_2D = (("table 7.1, 4e-3 (servo study)", 4e-3, VALIDATION / "servo" / "tabl
             ("table 7.1, 2e-3", 2e-3, VALIDATION / "speed" / "table7_1-i2e-3"))
 STAGES = VALIDATION / "speed" / "stages.csv"
 PAIRED = "daytona-3d-200kPa-a1"  # the test run at either speed on one machine
-# the campaign folders whose Daytona runs --collect reads, by inertial number
-RUN_FOLDERS = ((4e-3, REPO / "odec-campaigns" / "speed" / "table7_2-i4e-3"),
-               (8e-3, REPO / "odec-campaigns" / "speed" / "daytona-3d-i8e-3"))
+# the stages tables: marker -> (stages file, the paired test's two speeds, the campaign folders whose complete
+# Daytona runs --collect reads). The first: table 7.2's test at 4e-3 and at 8e-3 on one machine, sessions apart;
+# the second: table 7.2's grids at 8e-3 (run again from clean folders) and at 2e-3, one machine, one session
+STAGE_TABLES = {
+    "speed-stages": (STAGES, 4e-3, 8e-3, (REPO / "odec-campaigns" / "speed" / "table7_2-i4e-3",
+                                          REPO / "odec-campaigns" / "speed" / "daytona-3d-i8e-3")),
+    "speed-stages-now": (VALIDATION / "speed" / "stages-2e-3.csv", 8e-3, 2e-3,
+                         (REPO / "odec-campaigns" / "table7_2",))}
 
 
 def _label(label):
@@ -173,34 +180,44 @@ def paired_table(grids, materials, grains):
 
 
 def collect():
-    """stages.csv from the logs of the complete Daytona runs of the two campaign folders on this machine."""
+    """Each stages file of `STAGE_TABLES` from the logs of the complete Daytona runs of its campaign folders on this
+    machine; a file whose folders hold no such run is left as it is."""
+    import json
+
     from odec.liggghts.parsers import parse_stage_costs
 
-    rows = []
-    for inertial, campaign in RUN_FOLDERS:
-        for run, record in complete_clump_runs(campaign):  # not table 7.2's spheres
-            label = record["campaign_label"]
-            for stage in parse_stage_costs((run / "log.liggghts").read_text()).itertuples():
-                rows.append({"inertial_number": inertial, "run": run.name, "label": label, "stage": stage.stage,
-                             "steps": stage.steps, "seconds": stage.seconds, "atom_steps": stage.atom_steps})
-    if not rows:
-        raise SystemExit("no complete Daytona run in odec-campaigns/speed/table7_2-i4e-3 or speed/daytona-3d-i8e-3")
-    pd.DataFrame(rows).to_csv(STAGES, index=False, float_format="%.4f")
-    print(f"wrote {STAGES.relative_to(REPO)}: {len(rows)} stages")
+    written = 0
+    for path, _, _, folders in STAGE_TABLES.values():
+        rows = []
+        for campaign in folders:
+            for run, record in complete_clump_runs(campaign):  # not table 7.2's spheres
+                inertial = json.loads((run / "parameters.json").read_text())["settings"]["inertial_number"]
+                for stage in parse_stage_costs((run / "log.liggghts").read_text()).itertuples():
+                    rows.append({"inertial_number": inertial, "run": run.name, "label": record["campaign_label"],
+                                 "stage": stage.stage, "steps": stage.steps, "seconds": stage.seconds,
+                                 "atom_steps": stage.atom_steps})
+        if rows:
+            pd.DataFrame(rows).to_csv(path, index=False, float_format="%.4f")
+            print(f"wrote {path.relative_to(REPO)}: {len(rows)} stages")
+            written += 1
+    if not written:
+        raise SystemExit("no complete Daytona run in " + ", ".join(
+            str(folder.relative_to(REPO)) for *_, folders in STAGE_TABLES.values() for folder in folders))
 
 
-def stage_table():
-    """Steps and seconds per stage of the same test (daytona-3d-200kPa-a1) at either speed, and the
-    fast grid's means, as a list of lines."""
-    lines = ["| stage | steps at 4e-3 | steps at 8e-3 | s at 4e-3 | s at 8e-3 | sub-sphere-steps / s at 4e-3 "
-             "| at 8e-3 | steps at 8e-3, mean of the grid |",
+def stage_table(path, slow_inertial, fast_inertial):
+    """Steps and seconds per stage of the same test (daytona-3d-200kPa-a1) at either speed, and the grid's means
+    at ``fast_inertial``, from the stages file ``path``, as a list of lines."""
+    a, b = _speed(slow_inertial), _speed(fast_inertial)
+    lines = [f"| stage | steps at {a} | steps at {b} | s at {a} | s at {b} | sub-sphere-steps / s at {a} "
+             f"| at {b} | steps at {b}, mean of the grid |",
              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    if not STAGES.exists():
+    if not path.exists():
         return lines + ["| not measured yet | | | | | | | |"]
-    table = pd.read_csv(STAGES)
+    table = pd.read_csv(path)
     paired = table[table["label"] == PAIRED]
-    slow, fast = (paired[paired["inertial_number"] == i].set_index("stage") for i in (4e-3, 8e-3))
-    grid = table[table["inertial_number"] == 8e-3]
+    slow, fast = (paired[paired["inertial_number"] == i].set_index("stage") for i in (slow_inertial, fast_inertial))
+    grid = table[table["inertial_number"] == fast_inertial]
     means = grid.groupby("stage", sort=False)["steps"].mean()
     tests = grid["run"].nunique()
     for stage in [s for s in slow.index if s != "insert"] + ["in all"]:
@@ -223,7 +240,9 @@ def page_text():
         text = replace_marked(PAGE, text, f"speed-{material}", runs_table(material))
     text = replace_marked(PAGE, text, "speed-size", paired_table(SIZE_GRIDS, ["daytona"], SIZE_GRAINS))
     text = replace_marked(PAGE, text, "speed-2d", paired_table(GRIDS_2D, ["daytona", "discs"], GRAINS_2D))
-    return replace_marked(PAGE, text, "speed-stages", stage_table())
+    for marker, (path, slow, fast, _) in STAGE_TABLES.items():
+        text = replace_marked(PAGE, text, marker, stage_table(path, slow, fast))
+    return text
 
 
 def main():
