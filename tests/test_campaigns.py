@@ -204,7 +204,7 @@ def test_sigkill_at_random_moments_resumes_to_the_same_results(tmp_path):
             break
     # killed at least 5 times, at least twice with some runs finished and some not
     assert kills >= 5 and sum(0 < n < 6 for n in finished_at_kill) >= 2, finished_at_kill
-    assert not any("liggghts" in p.lower() for p in _process_names() if p), "an orphan LIGGGHTS survived"
+    assert not _liggghts_running_in(out), "an orphan LIGGGHTS survived"
     proc = _start(campaign_file, out)
     _, err = proc.communicate(timeout=900)
     assert proc.returncode == 0, err
@@ -213,18 +213,21 @@ def test_sigkill_at_random_moments_resumes_to_the_same_results(tmp_path):
     assert main(["campaign", "status", str(campaign_file), "--output", str(out)]) == 0
 
 
-def _process_names():
-    """Names of the live processes (zombies, dead but not yet reaped by init, are left out)."""
-    names = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
+def _liggghts_running_in(folder):
+    """The live LIGGGHTS processes (zombies, dead but not yet reaped by init, are left out) whose working directory
+    lies inside ``folder``: this campaign's, not another LIGGGHTS job's on the same machine."""
+    folder = Path(folder).resolve()
+    found = []
+    for proc in Path("/proc").glob("[0-9]*"):
         try:
-            text = stat.read_text()
+            text = (proc / "stat").read_text()
+            cwd = Path(os.readlink(proc / "cwd"))
         except OSError:
             continue
         name, state = text[text.index("(") + 1:text.rindex(")")], text[text.rindex(")") + 2]
-        if state != "Z":
-            names.append(name)
-    return names
+        if "liggghts" in name.lower() and state != "Z" and cwd.is_relative_to(folder):
+            found.append(f"{proc.name} in {cwd}")
+    return found
 
 
 @pytest.mark.liggghts
