@@ -92,22 +92,28 @@ def _grid(folder, material, grains=GRAINS):
     return row, runs.set_index("label")
 
 
-def grid_table():
-    """Every material's grids side by side, as a list of lines."""
+def _grid_rows(entries, grid_minutes=False):
+    """A header and one row per (material, grid name, inertial number, grid from `_grid` or None) of ``entries``,
+    as a list of lines; with ``grid_minutes`` a last column, the grid's LIGGGHTS time over `CORES` (min)."""
+    columns = 13 + grid_minutes
     lines = ["| material | grid | inertial number | tests | φ peak (°, mean ± 95 % CI) | per assembly (°) | φ residual (°) "
              "| peaks not reached | void ratio consolidated | lowest dz (mm) | final dz (mm) | σ off its target (%) "
-             "| LIGGGHTS s per test | grid on 2 cores (min) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for material, grids in GRIDS.items():
-        for name, inertial, folder in grids:
-            grid = _grid(folder, material)
-            if grid is None:
-                lines.append(f"| {material} | {name} | {inertial:g} | not run yet | | | | | | | | | | |")
-                continue
-            row, runs = grid
-            lines.append(f"| {material} | {name} | {inertial:g} | {grid_cells(row, runs)} | "
-                         f"{runs['liggghts_seconds'].sum() / CORES / 60:.1f} |")
+             "| LIGGGHTS s per test |" + (" grid on 2 cores (min) |" if grid_minutes else ""),
+             "|" + " --- |" * columns]
+    for material, name, inertial, grid in entries:
+        if grid is None:
+            lines.append(f"| {material} | {name} | {inertial:g} | not run yet |" + " |" * (columns - 4))
+            continue
+        row, runs = grid
+        minutes = f" {runs['liggghts_seconds'].sum() / CORES / 60:.1f} |" if grid_minutes else ""
+        lines.append(f"| {material} | {name} | {inertial:g} | {grid_cells(row, runs)} |" + minutes)
     return lines
+
+
+def grid_table():
+    """Every material's grids side by side, as a list of lines."""
+    return _grid_rows(((material, name, inertial, _grid(folder, material))
+                       for material, grids in GRIDS.items() for name, inertial, folder in grids), grid_minutes=True)
 
 
 def runs_table(material):
@@ -149,16 +155,10 @@ def paired_table(grids, materials, grains):
     """Two grids of ``grains`` grains side by side for each of ``materials``, then test by test (the faster grid's
     test against the slower one's on the same sample), as a list of lines. ``grids`` is ((name, inertial number,
     folder) of the grid at the preparation's speed, the same of the grid at another speed)."""
-    lines = ["| material | grid | inertial number | tests | φ peak (°, mean ± 95 % CI) | per assembly (°) "
-             "| φ residual (°) | peaks not reached | void ratio consolidated | lowest dz (mm) | final dz (mm) "
-             "| σ off its target (%) | LIGGGHTS s per test |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    found = {}
-    for material in materials:
-        for name, inertial, folder in grids:
-            grid = found[material, name] = _grid(folder, material, grains)
-            lines.append(f"| {material} | {name} | {inertial:g} | not run yet | | | | | | | | | |" if grid is None
-                         else f"| {material} | {name} | {inertial:g} | {grid_cells(*grid)} |")
+    found = {(material, name): _grid(folder, material, grains)
+             for material in materials for name, _, folder in grids}
+    lines = _grid_rows((material, name, inertial, found[material, name])
+                       for material in materials for name, inertial, _ in grids)
     (slow_name, slow_i, _), (fast_name, fast_i, _) = grids
     slow_i, fast_i = _speed(slow_i), _speed(fast_i)
     lines += ["", f"| test | τ peak (kPa), {slow_name} | τ peak (kPa), {fast_name} | {fast_i} / {slow_i} "
