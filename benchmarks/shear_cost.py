@@ -62,8 +62,9 @@ for _spheres in (30, 20, 10):
 # one test on both cores (mpirun -np 2): compare with "current" one at a time, --workers 1
 LEVERS["ranks-2"] = ("the dissertation protocol on 2 MPI ranks (run with --workers 1: one test on the machine)",
                      ["--ranks", "2"], {})
+# "inertial-2e-3" is left out: it is "current", whose test the default run already makes
 DEFAULT_LEVERS = ["previous", "current", "timestep-0.3", "walls-10x", "walls-10x-gap-0.02", "inertial-8e-3",
-                  "inertial-2e-3", "skin-0.05", "skin-0.2"]
+                  "skin-0.05", "skin-0.2"]
 FULL_GRAINS, FULL_SHEAR_MM = 800, 2.1  # table 7.2's Daytona test
 
 _RUNNER = ("import sys, json; import odec.shear.setup as setup\n"
