@@ -1,13 +1,15 @@
-"""Rewrite the table of the clump study (docs/validation/clumps/README.md, between its ``<!-- clumps -->`` markers)
-from the ``angles.csv`` and ``results.csv`` committed in docs/validation/clumps/daytona-3d/.
+"""Rewrite the tables of the clump study (docs/validation/clumps/README.md, between its ``<!-- clumps -->`` and
+``<!-- clumps-2e-3 -->`` markers) from the ``angles.csv`` and ``results.csv`` committed in
+docs/validation/clumps/daytona-3d/ (at 4e-3), and in docs/validation/table7_2/ and
+docs/validation/clumps/daytona-3d-s20-i2e-3/ (at the protocol's 2e-3).
 
     .venv/bin/python scripts/clump_summary.py
 
 One row per clump, the 39-sphere clump of table 7.8 first: its sub-spheres, phi peak as mean and Student-t 95 %
 interval over the assemblies ("≥" when some maximum was still rising), each assembly's angle, the difference of
 the mean from the 39-sphere clump's, the tests done of those planned, the peaks not reached, the mean consolidated
-void ratio, the mean LIGGGHTS time per test and that time over the 39-sphere clump's. The prose around the table
-is not touched.
+void ratio, the mean LIGGGHTS time per test and that time over the 39-sphere clump's; at 2e-3 also the grid's
+LIGGGHTS time on 2 cores (the sum of its tests' over two). The prose around the tables is not touched.
 """
 
 import sys
@@ -26,6 +28,9 @@ WORKFLOW = REPO / "workflows" / "clumps" / "daytona-3d.toml"
 FOLDER = REPO / "docs" / "validation" / "clumps" / "daytona-3d"
 PAGE = REPO / "docs" / "validation" / "clumps" / "README.md"
 REFERENCE = "daytona"  # the material whose clump is table 7.8's own
+# at the protocol's shear speed (2e-3): table 7.2's Daytona grid, and the same grid with the 20-sphere clump
+GRIDS_2E3 = ((REPO / "docs" / "validation" / "table7_2", "daytona", 39),
+             (REPO / "docs" / "validation" / "clumps" / "daytona-3d-s20-i2e-3", "daytona-s20", 20))
 
 
 def clump_table():
@@ -53,14 +58,40 @@ def clump_table():
     return lines
 
 
+def speed_table():
+    """The table of the clumps at the protocol's 2e-3, as a list of lines: one row per grid of `GRIDS_2E3`."""
+    lines = ["| clump | sub-spheres | φ peak (°, mean ± 95 % CI) | per assembly (°) | against 39 spheres (°) "
+             "| tests done of planned | peaks not reached | void ratio consolidated | LIGGGHTS s per test "
+             "| grid on 2 cores (min) | time against 39 spheres |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    reference = None
+    for folder, material, spheres in GRIDS_2E3:
+        if not (folder / "angles.csv").exists():
+            lines.append(f"| {material} | {spheres} | not run yet | | | | | | | | |")
+            continue
+        row = pd.read_csv(folder / "angles.csv").set_index("material").loc[material]
+        runs = pd.read_csv(folder / "results.csv")
+        runs = runs[runs["material"] == material]
+        seconds = runs["liggghts_seconds"]
+        if reference is None:
+            reference = (row.phi_peak_mean_deg, seconds.mean())
+        lines.append(f"| {material} | {spheres} | {phi_cell(row)} | {row.per_assembly_phi_peak_deg} | "
+                     + ("" if spheres == 39 else f"{row.phi_peak_mean_deg - reference[0]:+.1f}") + " | "
+                     f"{row.tests} of {row.tests_planned} | {row.peaks_not_reached} | "
+                     f"{row.void_ratio_consolidated_mean:.3f} | {seconds.mean():.0f} | "
+                     f"{seconds.sum() / 2 / 60:.1f} | {seconds.mean() / reference[1]:.2f} |")
+    return lines
+
+
 def page_text():
-    """The page with its table rewritten from the committed files."""
-    return replace_marked(PAGE, PAGE.read_text(), "clumps", clump_table())
+    """The page with its tables rewritten from the committed files."""
+    text = replace_marked(PAGE, PAGE.read_text(), "clumps", clump_table())
+    return replace_marked(PAGE, text, "clumps-2e-3", speed_table())
 
 
 def main():
     PAGE.write_text(page_text())
-    print(f"wrote the table of {PAGE}")
+    print(f"wrote the tables of {PAGE}")
 
 
 if __name__ == "__main__":
