@@ -65,3 +65,7 @@ nav:
       - Default protocol, 2D against 3D: validation/default/README.md
       - Peaks of the 2D discs: validation/peaks/README.md
       - Sub-spheres per clump: validation/clumps/README.md
+      - Servo on the platen force's mean: validation/servo/README.md
+      - Das's shape conversion: validation/conversion/README.md
+      - Shear speed: validation/speed/README.md
+      - Six assemblies of table 7.2: validation/assemblies/README.md

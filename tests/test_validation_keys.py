@@ -47,7 +47,7 @@ def test_a_committed_table_is_planned_by_its_workflow_key_for_key(workflow):
 
 @pytest.mark.parametrize("script", ["size_summary", "calibration_summary", "sensitivity_summary",
                                     "prediction_summary", "clump_summary", "dimension_summary", "servo_summary",
-                                    "conversion_summary", "speed_summary"])
+                                    "conversion_summary", "speed_summary", "assemblies_summary"])
 def test_the_validation_pages_print_what_their_committed_tables_hold(script, monkeypatch):
     """Each summary page's tables are what its script makes of the committed reports: no number typed by hand."""
     import importlib

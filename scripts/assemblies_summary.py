@@ -1,0 +1,92 @@
+"""Rewrite the table of the assemblies study (docs/validation/assemblies/README.md, between its
+``<!-- assemblies -->`` markers) from the ``results.csv`` committed in docs/validation/assemblies/daytona-3d/.
+
+    .venv/bin/python scripts/assemblies_summary.py
+
+Table 7.2's Daytona grid with six assemblies: seeds 1-3 (table 7.2's own runs), seeds 4-6, all six, and Das's
+three (table 7.2 of the dissertation). Per row: the assemblies done, phi peak as mean and Student-t 95 % interval
+("≥" when some maximum was still rising), the standard deviation, each assembly's angle (through the origin of its
+maximum shear stresses, as the report fits it) and the tests whose peak was not reached; then the difference of
+odec's six-assembly mean from Das's mean with its Welch 95 % interval. The prose around the table is not touched.
+"""
+
+import math
+import sys
+from pathlib import Path
+
+import pandas as pd
+from scipy import stats
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from odec.campaigns.report import spread  # noqa: E402
+from odec.shear.analysis import friction_envelope  # noqa: E402
+from odec.shear.reference import TABLE_7_2  # noqa: E402
+from summary_tables import replace_marked  # noqa: E402  (beside this script)
+
+PAGE = REPO / "docs" / "validation" / "assemblies" / "README.md"
+FOLDER = PAGE.parent / "daytona-3d"
+MATERIAL, DISSERTATION = "daytona", "Daytona Beach sand"
+ROWS = (("seeds 1-3 (table 7.2's runs)", (1, 2, 3)), ("seeds 4-6", (4, 5, 6)), ("seeds 1-6", (1, 2, 3, 4, 5, 6)))
+
+
+def assembly_angles(results):
+    """Each complete assembly's phi peak (degrees), by seed, and its tests whose peak was not reached."""
+    results = results[(results["material"] == MATERIAL) & results["accepted"].astype(bool)]
+    stresses = results["sigma_kpa"].nunique()
+    angles = {}
+    for seed, tests in results.groupby("seed"):
+        if len(tests) < stresses:  # an assembly that is not complete has no angle yet
+            continue
+        envelope = friction_envelope(tests["sigma_kpa"], tests["tau_peak_kpa"], tests["tau_residual_kpa"],
+                                     tests["dilation_angle_deg"])
+        angles[int(seed)] = (envelope.phi_peak_deg, int((~tests["peak_reached"].astype(bool)).sum()))
+    return angles
+
+
+def _row(name, values, not_reached):
+    mean, sd, ci = spread(values)
+    bound = "≥ " if not_reached else ""
+    interval = f" ± {ci:.1f}" if math.isfinite(ci) else ""
+    return (f"| {name} | {len(values)} | {bound}{mean:.1f}{interval} | {sd:.1f} | "
+            f"{' '.join(f'{v:.1f}' for v in values)} | {not_reached} |")
+
+
+def assemblies_table():
+    """The page's table and the comparison with Das, as a list of lines."""
+    angles = assembly_angles(pd.read_csv(FOLDER / "results.csv", dtype={"key": str}))
+    lines = ["| assemblies | done | φ peak (°, mean ± 95 % CI) | standard deviation (°) | per assembly (°) "
+             "| peaks not reached |", "| --- | --- | --- | --- | --- | --- |"]
+    for name, seeds in ROWS:
+        done = [seed for seed in seeds if seed in angles]
+        if not done:
+            lines.append(f"| {name} | 0 | not run yet | | | |")
+            continue
+        lines.append(_row(name, [angles[s][0] for s in done], sum(angles[s][1] for s in done)))
+    das = [angle for _, _, angle in TABLE_7_2[DISSERTATION].values()]
+    lines.append(_row("Das (dissertation, table 7.2)", das, 0))
+    ours = [angles[s][0] for s in ROWS[-1][1] if s in angles]
+    if len(ours) >= 2:
+        a, b = pd.Series(ours), pd.Series(das)
+        va, vb = a.var() / len(a), b.var() / len(b)
+        dof = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+        half = stats.t.ppf(0.975, dof) * math.sqrt(va + vb)
+        lines += ["", f"odec's {len(ours)} assemblies against Das's {len(das)}: {a.mean() - b.mean():+.1f} ± "
+                      f"{half:.1f} degrees (difference of the means, Welch 95 % interval, {dof:.1f} degrees of "
+                      "freedom)."]
+    return lines
+
+
+def page_text():
+    """The page with its table rewritten from the committed files."""
+    return replace_marked(PAGE, PAGE.read_text(), "assemblies", assemblies_table())
+
+
+def main():
+    PAGE.write_text(page_text())
+    print(f"wrote the table of {PAGE}")
+
+
+if __name__ == "__main__":
+    main()
