@@ -1,6 +1,6 @@
 """Rewrite the tables of the servo study (docs/validation/servo/README.md, between its ``<!-- servo -->`` and
 ``<!-- servo-1664 -->`` markers) from the committed tables: the dissertation grids as committed (the servo on each
-step's platen force: table 7.1, and table 7.2's Daytona) beside the same grids with the servo on the force's moving
+step's platen force: table 7.1 as first committed, servo/table7_1-step/, and table 7.2's Daytona) beside the same grids with the servo on the force's moving
 mean (servo/table7_1-window/, servo/table7_2-daytona-window/), and the 1664-grain Daytona 2D tests at 50 kPa of the
 size study (rev/daytona-2d/) beside their windowed runs (servo/daytona-2d-1664g-window/).
 
@@ -22,7 +22,7 @@ from summary_tables import phi_cell, reached_cell, replace_marked  # noqa: E402 
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "servo" / "README.md"
 # per grid: its name, then (the servo it read, its committed folder) for each servo
-GRIDS = (("table 7.1 (2D)", (("each step's force", VALIDATION / "table7_1"),
+GRIDS = (("table 7.1 (2D)", (("each step's force", VALIDATION / "servo" / "table7_1-step"),
                              ("50-step mean", VALIDATION / "servo" / "table7_1-window"))),
          ("table 7.2 at 4e-3 (3D)", (("each step's force", VALIDATION / "speed" / "table7_2-i4e-3"),
                              ("50-step mean", VALIDATION / "servo" / "table7_2-daytona-window"))))

@@ -52,7 +52,7 @@ def test_dissertation_protocol_states_chapter_7():
 
 
 @pytest.mark.parametrize("study, grid, materials, committed_window", [
-    ("table7_1-window.toml", "table7_1.toml", {"daytona", "discs"}, 1),  # table 7.1 pins its committed servo
+    ("table7_1-window.toml", "servo/table7_1-step.toml", {"daytona", "discs"}, 1),  # table 7.1 as first committed
     ("table7_2-daytona-window.toml", "speed/table7_2-i4e-3.toml", {"daytona"}, None),  # table 7.2 at 4e-3
 ])
 def test_the_servo_studies_differ_from_the_dissertation_grids_in_the_servo_alone(study, grid, materials,
@@ -63,6 +63,16 @@ def test_the_servo_studies_differ_from_the_dissertation_grids_in_the_servo_alone
     for label, run in committed.items():
         assert run.settings.servo_window_steps == committed_window and window[label].settings.servo_window_steps == 50
         assert replace(run.settings, servo_window_steps=50) == window[label].settings, label
+
+
+def test_table_7_1_is_the_servo_studys_grid_under_the_moving_mean():
+    """docs/validation/table7_1/ is the protocol's grid (the servo on the platen force's 50-step mean), the servo
+    study's runs key for key; the grid as first committed (each step's force) is workflows/servo/table7_1-step.toml."""
+    table71 = {r.key: r.label for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_1.toml"))}
+    window = {r.key: r.label for r in plan_campaign(load_campaign(REPO / "workflows" / "servo" / "table7_1-window.toml"))}
+    assert table71 == window
+    assert {r.settings.servo_window_steps for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_1.toml"))} \
+        == {get_protocol("dissertation").shear_settings(2).servo_window_steps}
 
 
 def test_the_dissertation_protocol_shears_its_3d_samples_half_as_fast_as_it_prepares_them():

@@ -114,10 +114,11 @@ def test_bad_recorded_tables_are_refused_naming_the_file(study, tmp_path):
 
 
 def test_a_size_study_takes_the_tests_of_a_campaign_that_ran_one_size_alone(tmp_path):
-    """Table 7.1's 416-grain Daytona tests are the 2D size study's 416-grain tests, key for key: its rows, labelled
-    without the grains token, are taken; a row labelled with another size is still refused."""
+    """Table 7.1's 416-grain Daytona tests as first committed (each step's force in the servo) are the 2D size
+    study's 416-grain tests, key for key: its rows, labelled without the grains token, are taken; a row labelled
+    with another size is still refused."""
     runs = plan_campaign(load_campaign(REPO / "workflows" / "size" / "daytona-2d.toml", output=tmp_path / "study"))
-    table = REPO / "docs" / "validation" / "table7_1" / "results.csv"
+    table = REPO / "docs" / "validation" / "servo" / "table7_1-step" / "results.csv"
     recorded = read_recorded([table], runs)
     taken = {run.label for run in runs if run.key in recorded}
     assert taken == {f"daytona-2d-416g-{s}kPa-a{k}" for s in (50, 100, 150, 200) for k in (1, 2, 3)}
