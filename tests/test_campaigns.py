@@ -204,7 +204,8 @@ def test_sigkill_at_random_moments_resumes_to_the_same_results(tmp_path):
             break
     # killed at least 5 times, at least twice with some runs finished and some not
     assert kills >= 5 and sum(0 < n < 6 for n in finished_at_kill) >= 2, finished_at_kill
-    assert not _liggghts_running_in(out), "an orphan LIGGGHTS survived"
+    orphans = _liggghts_running_in(out)
+    assert not orphans, f"an orphan LIGGGHTS survived: {orphans}"
     proc = _start(campaign_file, out)
     _, err = proc.communicate(timeout=900)
     assert proc.returncode == 0, err
@@ -214,8 +215,8 @@ def test_sigkill_at_random_moments_resumes_to_the_same_results(tmp_path):
 
 
 def _liggghts_running_in(folder):
-    """The live LIGGGHTS processes (zombies, dead but not yet reaped by init, are left out) whose working directory
-    lies inside ``folder``: this campaign's, not another LIGGGHTS job's on the same machine."""
+    """The PIDs of the live LIGGGHTS processes (zombies, dead but not yet reaped by init, are left out) whose working
+    directory lies inside ``folder``: this campaign's, not another LIGGGHTS job's on the same machine."""
     folder = Path(folder).resolve()
     found = []
     for proc in Path("/proc").glob("[0-9]*"):
@@ -226,7 +227,7 @@ def _liggghts_running_in(folder):
             continue
         name, state = text[text.index("(") + 1:text.rindex(")")], text[text.rindex(")") + 2]
         if "liggghts" in name.lower() and state != "Z" and cwd.is_relative_to(folder):
-            found.append(f"{proc.name} in {cwd}")
+            found.append(int(proc.name))
     return found
 
 
@@ -238,10 +239,9 @@ def test_killed_liggghts_is_reported_interrupted_and_rerun(tmp_path, capsys):
     pid = None
     for _ in range(300):
         time.sleep(0.1)
-        pids = [p.parent.name for p in Path("/proc").glob("[0-9]*/comm") if _read(p) == "liggghts"
-                and str(out) in _read(p.parent / "cwd", link=True)]
+        pids = _liggghts_running_in(out)
         if pids:
-            pid = int(pids[0])
+            pid = pids[0]
             break
     assert pid is not None, "LIGGGHTS did not start"
     os.kill(pid, signal.SIGKILL)
@@ -264,13 +264,6 @@ def test_killed_liggghts_is_reported_interrupted_and_rerun(tmp_path, capsys):
     assert main(["campaign", "status", str(campaign_file), "--output", str(out)]) == 0
     assert "after 1 failed or interrupted attempt, the last: interrupted (killed by signal 9)" in (
         capsys.readouterr().out)
-
-
-def _read(path, link=False):
-    try:
-        return os.readlink(path) if link else path.read_text().strip()
-    except OSError:
-        return ""
 
 
 @pytest.mark.liggghts
