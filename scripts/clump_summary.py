@@ -28,6 +28,7 @@ WORKFLOW = REPO / "workflows" / "clumps" / "daytona-3d.toml"
 FOLDER = REPO / "docs" / "validation" / "clumps" / "daytona-3d"
 PAGE = REPO / "docs" / "validation" / "clumps" / "README.md"
 REFERENCE = "daytona"  # the material whose clump is table 7.8's own
+CORES = 2  # the grid's LIGGGHTS time is given over this many cores
 # at the protocol's shear speed (2e-3): table 7.2's Daytona grid, and the same grid with the 20-sphere clump
 GRIDS_2E3 = ((REPO / "docs" / "validation" / "table7_2", "daytona", 39),
              (REPO / "docs" / "validation" / "clumps" / "daytona-3d-s20-i2e-3", "daytona-s20", 20))
@@ -48,14 +49,19 @@ def clump_table():
         if material not in angles.index or not angles.loc[material, "tests"]:
             lines.append(f"| {material} | {spheres[material]} | not run yet | | | | | | | |")
             continue
-        row = angles.loc[material]
-        difference = row.phi_peak_mean_deg - reference.phi_peak_mean_deg
-        lines.append(f"| {material} | {spheres[material]} | {phi_cell(row)} | {row.per_assembly_phi_peak_deg} | "
-                     + ("" if material == REFERENCE else f"{difference:+.1f}") + " | "
-                     f"{row.tests} of {row.tests_planned} | {row.peaks_not_reached} | "
-                     f"{row.void_ratio_consolidated_mean:.3f} | {seconds[material]:.0f} | "
-                     f"{seconds[material] / seconds[REFERENCE]:.2f} |")
+        lines.append(f"| {material} | {spheres[material]} | "
+                     + _cells(angles.loc[material], reference, material == REFERENCE, seconds[material])
+                     + f" | {seconds[material] / seconds[REFERENCE]:.2f} |")
     return lines
+
+
+def _cells(row, reference, is_reference, seconds):
+    """A clump's cells from φ peak to its LIGGGHTS seconds per test, joined by " | ": ``row`` and ``reference``
+    are angles.csv rows of the clump and of the 39-sphere clump (no difference printed for that one itself)."""
+    difference = "" if is_reference else f"{row.phi_peak_mean_deg - reference.phi_peak_mean_deg:+.1f}"
+    return (f"{phi_cell(row)} | {row.per_assembly_phi_peak_deg} | {difference} | "
+            f"{row.tests} of {row.tests_planned} | {row.peaks_not_reached} | "
+            f"{row.void_ratio_consolidated_mean:.3f} | {seconds:.0f}")
 
 
 def speed_table():
@@ -64,23 +70,27 @@ def speed_table():
              "| tests done of planned | peaks not reached | void ratio consolidated | LIGGGHTS s per test "
              "| grid on 2 cores (min) | time against 39 spheres |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    reference = None
-    for folder, material, spheres in GRIDS_2E3:
-        if not (folder / "angles.csv").exists():
+    grids = {material: _grid(folder, material) for folder, material, _ in GRIDS_2E3}
+    reference = grids[GRIDS_2E3[0][1]]  # table 7.2's 39-sphere grid, always committed
+    for _, material, spheres in GRIDS_2E3:
+        if grids[material] is None:
             lines.append(f"| {material} | {spheres} | not run yet | | | | | | | | |")
             continue
-        row = pd.read_csv(folder / "angles.csv").set_index("material").loc[material]
-        runs = pd.read_csv(folder / "results.csv")
-        runs = runs[runs["material"] == material]
-        seconds = runs["liggghts_seconds"]
-        if reference is None:
-            reference = (row.phi_peak_mean_deg, seconds.mean())
-        lines.append(f"| {material} | {spheres} | {phi_cell(row)} | {row.per_assembly_phi_peak_deg} | "
-                     + ("" if spheres == 39 else f"{row.phi_peak_mean_deg - reference[0]:+.1f}") + " | "
-                     f"{row.tests} of {row.tests_planned} | {row.peaks_not_reached} | "
-                     f"{row.void_ratio_consolidated_mean:.3f} | {seconds.mean():.0f} | "
-                     f"{seconds.sum() / 2 / 60:.1f} | {seconds.mean() / reference[1]:.2f} |")
+        row, seconds = grids[material]
+        lines.append(f"| {material} | {spheres} | "
+                     + _cells(row, reference[0], spheres == 39, seconds.mean())
+                     + f" | {seconds.sum() / CORES / 60:.1f} | {seconds.mean() / reference[1].mean():.2f} |")
     return lines
+
+
+def _grid(folder, material):
+    """The angles.csv row of ``material`` in the committed ``folder`` and its tests' LIGGGHTS seconds, or None when
+    the grid has not run."""
+    if not (folder / "angles.csv").exists():
+        return None
+    runs = pd.read_csv(folder / "results.csv")
+    return (pd.read_csv(folder / "angles.csv").set_index("material").loc[material],
+            runs.loc[runs["material"] == material, "liggghts_seconds"])
 
 
 def page_text():
