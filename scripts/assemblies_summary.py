@@ -68,13 +68,11 @@ def assemblies_table():
     lines.append(_row("Das (dissertation, table 7.2)", das, 0))
     ours = [angles[s][0] for s in ROWS[-1][1] if s in angles]
     if len(ours) >= 2:
-        a, b = pd.Series(ours), pd.Series(das)
-        va, vb = a.var() / len(a), b.var() / len(b)
-        dof = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
-        half = stats.t.ppf(0.975, dof) * math.sqrt(va + vb)
-        lines += ["", f"odec's {len(ours)} assemblies against Das's {len(das)}: {a.mean() - b.mean():+.1f} ± "
-                      f"{half:.1f} degrees (difference of the means, Welch 95 % interval, {dof:.1f} degrees of "
-                      "freedom)."]
+        welch = stats.ttest_ind(ours, das, equal_var=False)
+        interval = welch.confidence_interval(0.95)
+        lines += ["", f"odec's {len(ours)} assemblies against Das's {len(das)}: "
+                      f"{(interval.high + interval.low) / 2:+.1f} ± {(interval.high - interval.low) / 2:.1f} degrees "
+                      f"(difference of the means, Welch 95 % interval, {welch.df:.1f} degrees of freedom)."]
     return lines
 
 

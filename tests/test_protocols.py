@@ -68,11 +68,11 @@ def test_the_servo_studies_differ_from_the_dissertation_grids_in_the_servo_alone
 def test_table_7_1_is_the_servo_studys_grid_under_the_moving_mean():
     """docs/validation/table7_1/ is the protocol's grid (the servo on the platen force's 50-step mean), the servo
     study's runs key for key; the grid as first committed (each step's force) is workflows/servo/table7_1-step.toml."""
-    table71 = {r.key: r.label for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_1.toml"))}
-    window = {r.key: r.label for r in plan_campaign(load_campaign(REPO / "workflows" / "servo" / "table7_1-window.toml"))}
-    assert table71 == window
-    assert {r.settings.servo_window_steps for r in plan_campaign(load_campaign(REPO / "workflows" / "table7_1.toml"))} \
-        == {get_protocol("dissertation").shear_settings(2).servo_window_steps}
+    table71 = plan_campaign(load_campaign(REPO / "workflows" / "table7_1.toml"))
+    window = plan_campaign(load_campaign(REPO / "workflows" / "servo" / "table7_1-window.toml"))
+    assert {r.key: r.label for r in table71} == {r.key: r.label for r in window}
+    assert {r.settings.servo_window_steps for r in table71} == {
+        get_protocol("dissertation").shear_settings(2).servo_window_steps}
 
 
 def test_the_dissertation_protocol_shears_its_3d_samples_half_as_fast_as_it_prepares_them():
