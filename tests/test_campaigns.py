@@ -91,6 +91,10 @@ def test_shipped_workflows_load_and_plan():
      r"\[material #1\]\.sample: sample name .* quotes"),
     ("[campaign]\nname='x'\n[[material]]\nname='a'\nclump_3d='daytona-beach-2d-1'\n[grid]\nnormal_stress_kpa=[100]\n",
      r"\[material #1\]\.clump_3d: 'daytona-beach-2d-1' is a 2D clump"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\nclump_3d='daytona-beach-3d-1'\n[grid]\n"
+     "normal_stress_kpa=[100]\n", r"\[material #1\]: give exactly one of: particles, sample"),
+    ("[campaign]\nname='x'\n[[material]]\nname='a'\nsample='Daytona Beach'\nclump_3d='daytona-beach-3d-1'\n"
+     "clump_2d='daytona-beach-2d-1'\n[grid]\nnormal_stress_kpa=[100]\n", r"takes nothing from the library"),
     ("[campaign]\nname='x'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\nnormal_stress_kpa=[100]\n"
      "[contact]\nfriction='high'\n", r"\[contact\]\.friction: must be a number, got 'high'"),
     ("[campaign]\nname='x'\noutput='../../etc'\n[[material]]\nname='a'\nparticles='spheres'\n[grid]\n"
@@ -108,6 +112,20 @@ def test_bad_campaign_files_name_the_key(tmp_path, text, message):
     path.write_text(text)
     with pytest.raises(InputError, match=message):
         plan_campaign(load_campaign(path))
+
+
+def test_a_sample_with_a_clump_takes_it_in_that_dimension_only():
+    # the main job's Daytona: the 20-sphere clump in 3D, the library's 2D clumps of the sample in 2D; each run is
+    # planned as the campaign that has that shape alone plans it (the clump study, table 7.1), key for key
+    quick = {(r.material, r.dimension, r.sigma_kpa): r for r in plan_campaign(load_campaign(REPO / "workflows/quick.toml"))}
+    clumps = {r.sigma_kpa: r for r in plan_campaign(load_campaign(REPO / "workflows/clumps/daytona-3d-s20-i2e-3.toml"))
+              if r.assembly == 1}
+    table7_1 = {r.sigma_kpa: r for r in plan_campaign(load_campaign(REPO / "workflows/table7_1.toml"))
+                if r.material == "daytona" and r.assembly == 1}
+    for sigma in (150.0, 200.0):
+        assert quick["daytona", 3, sigma].key == clumps[sigma].key
+        assert quick["daytona", 3, sigma].source_clump_text == clumps[sigma].source_clump_text
+        assert quick["daytona", 2, sigma].key == table7_1[sigma].key
 
 
 def test_run_keys_change_only_with_what_defines_the_run(tmp_path):

@@ -124,7 +124,8 @@ def _shapes(campaign, material, dimension, seeds, gradation, library):
     if material.particles:
         shape = GrainShape.disc() if dimension == 2 else GrainShape.sphere()
         return {seed: (shape, None, "") for seed in seeds}
-    if material.sample:
+    spec = material.clump_2d if dimension == 2 else material.clump_3d
+    if material.sample and not spec:
         out = {}
         for seed in seeds:
             try:
@@ -140,7 +141,6 @@ def _shapes(campaign, material, dimension, seeds, gradation, library):
         if statement.startswith("the test does not use"):
             statement += f' ([gradation] sample = "{row["name"]}" gives it)'
         return {seed: (shape, text, f"{note}; {statement}") for seed, (shape, text, note) in out.items()}
-    spec = material.clump_2d if dimension == 2 else material.clump_3d
     shape, text = load_shape(spec, dimension=dimension)
     return {seed: (shape, text, "") for seed in seeds}
 

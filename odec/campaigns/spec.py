@@ -5,7 +5,8 @@ settings, validated on load. Every error names the file, the key path and what i
                  protocol ("default" or "dissertation": the defaults of every other table, odec.shear.protocols)
     [[material]] name (required); one of: particles ("spheres": spheres in 3D, discs in 2D),
                  sample (a shape-library sample; with shapes, coverage), clump_3d / clump_2d (built-in clump keys
-                 or multisphere files relative to the campaign file); dissertation (row of table 7.3 to compare)
+                 or multisphere files relative to the campaign file; beside a sample, the clump its grains take in
+                 that dimension instead of the library's); dissertation (row of table 7.3 to compare)
     [grid]       normal_stress_kpa (list), assemblies (seeds first_seed ...), first_seed, dimensions ([2], [3], [2, 3])
     [box]        3D box: grains, length_mm, width_mm, shear_mm, gap_mm (one gap for every material; default: the
                  narrowest of the materials' default gaps)
@@ -258,8 +259,11 @@ def _material(source, k, table, base):
                f"or digit; got {name!r}", "name")
     kinds = [key for key in ("particles", "sample") if key in table]
     clumps = [key for key in ("clump_3d", "clump_2d") if key in table]
-    if len(kinds) + bool(clumps) != 1:
-        r.fail("give exactly one of: particles, sample, or clump_3d / clump_2d")
+    if len(kinds) + bool(clumps) != 1 and kinds != ["sample"]:
+        r.fail("give exactly one of: particles, sample, or clump_3d / clump_2d (a sample may take clump_3d or "
+               "clump_2d for one dimension)")
+    if kinds == ["sample"] and len(clumps) == 2:
+        r.fail("a sample with both clump_3d and clump_2d takes nothing from the library; give the clumps alone")
     particles = r.get("particles", str, choices=("spheres", "discs"))
     sample = r.get("sample", str)
     if sample is not None:
