@@ -57,6 +57,7 @@ nav:
       - Overview: validation/README.md
       - Table 7.2 (3D): validation/table7_2/README.md
       - Table 7.1 (2D): validation/table7_1/README.md
+      - The main job: validation/quick/README.md
       - Sample size: validation/rev/README.md
       - Sensitivity: validation/sensitivity/README.md
       - Calibration: validation/calibration/README.md

@@ -126,6 +126,9 @@ def test_a_sample_with_a_clump_takes_it_in_that_dimension_only():
         assert quick["daytona", 3, sigma].key == clumps[sigma].key
         assert quick["daytona", 3, sigma].source_clump_text == clumps[sigma].source_clump_text
         assert quick["daytona", 2, sigma].key == table7_1[sigma].key
+    # and the report says which clump each dimension took
+    assert "daytona-3d-s20.multisphere (20 spheres) in place of the library's" in quick["daytona", 3, 150.0].note
+    assert "table 7.5" in quick["daytona", 2, 150.0].note
 
 
 def test_run_keys_change_only_with_what_defines_the_run(tmp_path):

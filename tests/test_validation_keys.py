@@ -16,9 +16,11 @@ VALIDATION = REPO / "docs" / "validation"
 
 
 def _committed_table(campaign):
-    """The committed results.csv of a workflow: docs/validation/ + its output under odec-campaigns/, or, for the
-    sensitivity runs, docs/validation/sensitivity/reports/NAME-results.csv."""
-    folder = Path(*Path(campaign.output).parts[1:])  # odec-campaigns/X -> X
+    """The committed results.csv of a workflow: docs/validation/ + its output under odec-campaigns/ (a campaign
+    written elsewhere, the main job: + its name), or, for the sensitivity runs,
+    docs/validation/sensitivity/reports/NAME-results.csv."""
+    parts = Path(campaign.output).parts
+    folder = Path(*parts[1:]) if parts[0] == "odec-campaigns" else Path(campaign.name)  # odec-campaigns/X -> X
     for path in (VALIDATION / folder / "results.csv",
                  VALIDATION / folder.parent / "reports" / f"{folder.name}-results.csv"):
         if path.exists():
@@ -31,8 +33,9 @@ COMMITTED = [w for w in WORKFLOWS if _committed_table(load_campaign(REPO / w)) i
 
 
 def test_the_committed_validation_covers_the_shipped_studies():
-    assert {"workflows/table7_1.toml", "workflows/table7_2.toml", "workflows/size/spheres-3d.toml",
-            "workflows/size/daytona-3d.toml", "workflows/size/discs-2d.toml", "workflows/size/daytona-2d.toml",
+    assert {"workflows/quick.toml", "workflows/table7_1.toml", "workflows/table7_2.toml",
+            "workflows/size/spheres-3d.toml", "workflows/size/daytona-3d.toml", "workflows/size/discs-2d.toml",
+            "workflows/size/daytona-2d.toml",
             "workflows/calibration/rounded-mu-0.25.toml", "workflows/sensitivity/base.toml"} <= set(COMMITTED)
 
 
@@ -43,6 +46,18 @@ def test_a_committed_table_is_planned_by_its_workflow_key_for_key(workflow):
     planned = {run.key: run.label for run in plan_campaign(campaign)}
     missing = [f"{label} ({key})" for key, label in zip(table["key"], table["label"]) if planned.get(key) != label]
     assert not missing, f"{workflow}: committed runs no longer planned: {missing}"
+
+
+def test_the_main_job_gave_the_committed_validation_runs_it_is_made_of():
+    """Each test of the main job is a validation test, key for key (tests/test_campaigns.py); run in a fresh
+    clone, it gave each one's committed peak and state again (docs/validation/quick/)."""
+    quick = pd.read_csv(VALIDATION / "quick" / "results.csv", dtype={"key": str})
+    committed = pd.concat([pd.read_csv(VALIDATION / name / "results.csv", dtype={"key": str})
+                           for name in ("table7_1", "table7_2", "clumps/daytona-3d-s20-i2e-3")])
+    pairs = quick.merge(committed, on="key", suffixes=("", "_validation"))
+    assert len(pairs) == len(quick) == 8
+    for column in ("tau_peak_kpa", "displacement_at_peak_mm", "sigma_measured_kpa", "peak_reached", "accepted"):
+        assert (pairs[column] == pairs[f"{column}_validation"]).all(), column
 
 
 @pytest.mark.parametrize("script", ["size_summary", "calibration_summary", "sensitivity_summary",

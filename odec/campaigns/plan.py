@@ -4,6 +4,7 @@ changes the keys of exactly the runs it changes."""
 
 import fnmatch
 from dataclasses import dataclass
+from pathlib import Path
 
 from ..errors import InputError
 from ..shear.gradation import gradation_statement
@@ -142,7 +143,11 @@ def _shapes(campaign, material, dimension, seeds, gradation, library):
             statement += f' ([gradation] sample = "{row["name"]}" gives it)'
         return {seed: (shape, text, f"{note}; {statement}") for seed, (shape, text, note) in out.items()}
     shape, text = load_shape(spec, dimension=dimension)
-    return {seed: (shape, text, "") for seed in seeds}
+    note = ""
+    if material.sample:  # a clump in place of the library sample's in this dimension
+        note = (f"the clump {Path(spec).name} ({len(shape.radii)} spheres) in place of the library's "
+                f"{material.sample} clumps")
+    return {seed: (shape, text, note) for seed in seeds}
 
 
 def run_label(material, dimension, sigma_kpa, assembly, grains=None):

@@ -447,12 +447,15 @@ def write_report(campaign, states):
                          + " mm box" + (f", sheared {shear:.3g} mm" if shear else "")
                          for d in (3, 2) if d in campaign.dimensions for n, length, width, shear in campaign.samples(d))
              + " (the dissertation: 800 grains in 4 x 4 mm in 3D, table 7.2; 416 in 12 mm in 2D, table 7.1).")
-    notes = {}
+    notes = {}  # material: {dimension: note}
     for state in states:
         if state.run.note:
-            notes.setdefault(state.run.material, state.run.note)
+            notes.setdefault(state.run.material, {}).setdefault(state.run.dimension, state.run.note)
     if notes:
-        intro += " Materials: " + "; ".join(f"{name}: {note}" for name, note in notes.items()) + "."
+        intro += " Materials: " + "; ".join(
+            f"{name}: {next(iter(by_dimension.values()))}" if len(set(by_dimension.values())) == 1
+            else f"{name}: " + "; ".join(f"{d}D: {note}" for d, note in sorted(by_dimension.items()))
+            for name, by_dimension in notes.items()) + "."
     md = [f"# Campaign {campaign.name}", "", intro, ""]
     page = [f"<h1>Campaign {html.escape(campaign.name)}</h1>", f"<p>{html.escape(intro).replace('**', '')}</p>"]
     caveats = convergence_notes(campaign, table)
