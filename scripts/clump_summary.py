@@ -1,7 +1,8 @@
 """Rewrite the tables of the clump study (docs/validation/clumps/README.md, between its ``<!-- clumps -->`` and
 ``<!-- clumps-2e-3 -->`` markers) from the ``angles.csv`` and ``results.csv`` committed in
 docs/validation/clumps/daytona-3d/ (at 4e-3), and in docs/validation/table7_2/ and
-docs/validation/clumps/daytona-3d-s20-i2e-3/ (at the protocol's 2e-3).
+docs/validation/clumps/daytona-3d-s20-i2e-3/ and docs/validation/speed/daytona-3d-s20-levers-i2e-3/ (at the
+protocol's 2e-3).
 
     .venv/bin/python scripts/clump_summary.py
 
@@ -22,16 +23,20 @@ sys.path.insert(0, str(REPO))
 
 from odec.campaigns.plan import plan_campaign  # noqa: E402
 from odec.campaigns.spec import load_campaign  # noqa: E402
-from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
+from summary_tables import committed_grid, phi_cell, replace_marked  # noqa: E402  (beside this script)
 
 WORKFLOW = REPO / "workflows" / "clumps" / "daytona-3d.toml"
 FOLDER = REPO / "docs" / "validation" / "clumps" / "daytona-3d"
 PAGE = REPO / "docs" / "validation" / "clumps" / "README.md"
 REFERENCE = "daytona"  # the material whose clump is table 7.8's own
 CORES = 2  # the grid's LIGGGHTS time is given over this many cores
-# at the protocol's shear speed (2e-3): table 7.2's Daytona grid, and the same grid with the 20-sphere clump
-GRIDS_2E3 = ((REPO / "docs" / "validation" / "table7_2", "daytona", 39),
-             (REPO / "docs" / "validation" / "clumps" / "daytona-3d-s20-i2e-3", "daytona-s20", 20))
+# at the protocol's shear speed (2e-3): table 7.2's Daytona grid, the same grid with the 20-sphere clump, and with
+# it and issue 18's two other levers (a settle that ends at rest, the time step from the walls' normal direction);
+# (folder, material, sub-spheres, row label)
+GRIDS_2E3 = ((REPO / "docs" / "validation" / "table7_2", "daytona", 39, "daytona"),
+             (REPO / "docs" / "validation" / "clumps" / "daytona-3d-s20-i2e-3", "daytona-s20", 20, "daytona-s20"),
+             (REPO / "docs" / "validation" / "speed" / "daytona-3d-s20-levers-i2e-3", "daytona-s20", 20,
+              "daytona-s20, settled until at rest, time step fraction 0.231"))
 
 
 def clump_table():
@@ -70,14 +75,14 @@ def speed_table():
              "| tests done of planned | peaks not reached | void ratio consolidated | LIGGGHTS s per test "
              "| grid on 2 cores (min) | time against 39 spheres |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    grids = {material: _grid(folder, material) for folder, material, _ in GRIDS_2E3}
-    reference = grids[GRIDS_2E3[0][1]]  # table 7.2's 39-sphere grid, always committed
-    for _, material, spheres in GRIDS_2E3:
-        if grids[material] is None:
-            lines.append(f"| {material} | {spheres} | not run yet | | | | | | | | |")
+    grids = {label: _grid(folder, material) for folder, material, _, label in GRIDS_2E3}
+    reference = grids[GRIDS_2E3[0][3]]  # table 7.2's 39-sphere grid, always committed
+    for _, _, spheres, label in GRIDS_2E3:
+        if grids[label] is None:
+            lines.append(f"| {label} | {spheres} | not run yet | | | | | | | | |")
             continue
-        row, seconds = grids[material]
-        lines.append(f"| {material} | {spheres} | "
+        row, seconds = grids[label]
+        lines.append(f"| {label} | {spheres} | "
                      + _cells(row, reference[0], spheres == 39, seconds.mean())
                      + f" | {seconds.sum() / CORES / 60:.1f} | {seconds.mean() / reference[1].mean():.2f} |")
     return lines
@@ -86,11 +91,8 @@ def speed_table():
 def _grid(folder, material):
     """The angles.csv row of ``material`` in the committed ``folder`` and its tests' LIGGGHTS seconds, or None when
     the grid has not run."""
-    if not (folder / "angles.csv").exists():
-        return None
-    runs = pd.read_csv(folder / "results.csv")
-    return (pd.read_csv(folder / "angles.csv").set_index("material").loc[material],
-            runs.loc[runs["material"] == material, "liggghts_seconds"])
+    grid = committed_grid(folder, material)
+    return None if grid is None else (grid[0], grid[1]["liggghts_seconds"])
 
 
 def page_text():

@@ -30,7 +30,8 @@ from odec.shear.protocols import PREPARATION_INERTIAL_NUMBER  # 4e-3: every grid
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from summary_tables import complete_clump_runs, grid_cells, reached_cell, replace_marked, rewrite_page  # noqa: E402  (beside this script)
+from summary_tables import (committed_grid, complete_clump_runs, grid_cells, reached_cell,  # noqa: E402
+                            replace_marked, rewrite_page)  # (beside this script)
 
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "speed" / "README.md"
@@ -82,12 +83,10 @@ def _label(label):
 
 def _grid(folder, material, grains=GRAINS):
     """The grid's angles.csv row and its runs of ``grains`` grains of ``material``, or None when it has not run."""
-    if not (folder / "angles.csv").exists():
+    grid = committed_grid(folder, material, grains)
+    if grid is None:
         return None
-    angles = pd.read_csv(folder / "angles.csv")
-    row = angles[(angles["material"] == material) & (angles["grains"] == grains)].iloc[0]
-    results = pd.read_csv(folder / "results.csv", dtype={"key": str})
-    runs = results[(results["material"] == material) & (results["grains"] == grains)].copy()
+    row, runs = grid
     runs["label"] = runs["label"].map(_label)
     return row, runs.set_index("label")
 

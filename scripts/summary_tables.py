@@ -7,6 +7,8 @@ import json
 import math
 import re
 
+import pandas as pd
+
 from odec.shear.analysis import maximum_at_the_end
 
 
@@ -54,6 +56,20 @@ def rewrite_page(description, page, page_text, collect=None):
         collect()
     page.write_text(page_text())
     print(f"wrote the tables of {page}")
+
+
+def committed_grid(folder, material, grains=None):
+    """The ``angles.csv`` row of ``material`` (of ``grains`` grains, on a campaign with a grains axis) in the
+    committed campaign ``folder`` and its ``results.csv`` rows, or None when the grid has not run."""
+    if not (folder / "angles.csv").exists():
+        return None
+    angles = pd.read_csv(folder / "angles.csv")
+    results = pd.read_csv(folder / "results.csv", dtype={"key": str})
+    pick_angles, pick_runs = angles["material"] == material, results["material"] == material
+    if grains is not None:
+        pick_angles &= angles["grains"] == grains
+        pick_runs &= results["grains"] == grains
+    return angles[pick_angles].iloc[0], results[pick_runs].copy()
 
 
 def grid_cells(angles, runs):
