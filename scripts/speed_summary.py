@@ -64,6 +64,15 @@ SIZE_GRIDS = (("1600 clumps, 4e-3, size study", 4e-3, VALIDATION / "rev" / "dayt
 GRAINS_2D = 416
 GRIDS_2D = (("table 7.1, 4e-3 (servo study)", 4e-3, VALIDATION / "servo" / "table7_1-window"),
             ("table 7.1, 2e-3", 2e-3, VALIDATION / "speed" / "table7_1-i2e-3"))
+# issue 18's levers that keep table 7.8's clump, together: table 7.2's grid against the same grid with walls 20 x the
+# grain contact, the time step from the walls' normal direction and a settle that ends at rest
+# (workflows/speed/daytona-3d-walls-20x-levers-i2e-3.toml); the stages of its runs, and of table 7.2's at 2e-3
+LEVERS_GRIDS = (("table 7.2, 2e-3", 2e-3, VALIDATION / "table7_2"),
+                ("walls 20 x, the walls' normal time step, settled until at rest, 2e-3", 2e-3,
+                 VALIDATION / "speed" / "daytona-3d-walls-20x-levers-i2e-3"))
+LEVERS_TAGS = ("table 7.2", "levers")
+LEVERS_STAGES = (VALIDATION / "speed" / "stages-walls-20x-levers.csv",
+                 REPO / "odec-campaigns" / "speed" / "daytona-3d-walls-20x-levers-i2e-3")
 STAGES = VALIDATION / "speed" / "stages.csv"
 PAIRED = "daytona-3d-200kPa-a1"  # the test run at either speed on one machine
 # the stages tables: marker -> (stages file, the paired test's two speeds, the campaign folders whose complete
@@ -150,16 +159,17 @@ def _speed(inertial):
     return f"{mantissa}e{int(exponent)}"
 
 
-def paired_table(grids, materials, grains):
+def paired_table(grids, materials, grains, tags=None):
     """Two grids of ``grains`` grains side by side for each of ``materials``, then test by test (the faster grid's
     test against the slower one's on the same sample), as a list of lines. ``grids`` is ((name, inertial number,
-    folder) of the grid at the preparation's speed, the same of the grid at another speed)."""
+    folder) of the grid at the preparation's speed, the same of the grid at another speed); ``tags`` names the two
+    in the test-by-test columns (default: their inertial numbers)."""
     found = {(material, name): _grid(folder, material, grains)
              for material in materials for name, _, folder in grids}
     lines = _grid_rows((material, name, inertial, found[material, name])
                        for material in materials for name, inertial, _ in grids)
     (slow_name, slow_i, _), (fast_name, fast_i, _) = grids
-    slow_i, fast_i = _speed(slow_i), _speed(fast_i)
+    slow_i, fast_i = tags or (_speed(slow_i), _speed(fast_i))
     lines += ["", f"| test | τ peak (kPa), {slow_name} | τ peak (kPa), {fast_name} | {fast_i} / {slow_i} "
                   f"| peak at (mm), {slow_i} / {fast_i} | peak reached, {slow_i} | peak reached, {fast_i} "
                   f"| void ratio consolidated, {slow_i} / {fast_i} |",
@@ -186,7 +196,8 @@ def collect():
     from odec.liggghts.parsers import parse_stage_costs
 
     written = 0
-    for path, _, _, folders in STAGE_TABLES.values():
+    for path, folders in [(path, folders) for path, _, _, folders in STAGE_TABLES.values()] + [
+            (LEVERS_STAGES[0], (LEVERS_STAGES[1],))]:
         rows = []
         for campaign in folders:
             for run, record in complete_clump_runs(campaign):  # not table 7.2's spheres
@@ -201,7 +212,27 @@ def collect():
             written += 1
     if not written:
         raise SystemExit("no complete Daytona run in " + ", ".join(
-            str(folder.relative_to(REPO)) for *_, folders in STAGE_TABLES.values() for folder in folders))
+            str(folder.relative_to(REPO)) for *_, folders in STAGE_TABLES.values() for folder in folders)
+            + f", {LEVERS_STAGES[1].relative_to(REPO)}")
+
+
+def levers_stage_table():
+    """Mean steps and LIGGGHTS seconds per stage of a test of table 7.2's Daytona grid at 2e-3 (``stages-2e-3.csv``)
+    and of the levers' grid (`LEVERS_STAGES`), and their ratio, as a list of lines."""
+    lines = ["| stage | steps, table 7.2 | steps, levers | levers / table 7.2 | s, table 7.2 | s, levers |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    if not LEVERS_STAGES[0].exists():
+        return lines + ["| not measured yet | | | | | |"]
+    before = pd.read_csv(VALIDATION / "speed" / "stages-2e-3.csv")
+    before = before[before["inertial_number"] == 2e-3]
+    after = pd.read_csv(LEVERS_STAGES[0])
+    means = [table[table["stage"] != "insert"].groupby("stage", sort=False)[["steps", "seconds"]].mean()
+             for table in (before, after)]
+    for stage in list(means[0].index) + ["in all"]:
+        b, a = (m.sum() if stage == "in all" else m.loc[stage] for m in means)
+        lines.append(f"| {stage} | {b.steps:,.0f} | {a.steps:,.0f} | {a.steps / b.steps:.3f} | {b.seconds:.0f} "
+                     f"| {a.seconds:.0f} |")
+    return lines + [f"| (tests) | {before['run'].nunique()} | {after['run'].nunique()} | | | |"]
 
 
 def stage_table(path, slow_inertial, fast_inertial):
@@ -241,7 +272,8 @@ def page_text():
     text = replace_marked(PAGE, text, "speed-2d", paired_table(GRIDS_2D, ["daytona", "discs"], GRAINS_2D))
     for marker, (path, slow, fast, _) in STAGE_TABLES.items():
         text = replace_marked(PAGE, text, marker, stage_table(path, slow, fast))
-    return text
+    text = replace_marked(PAGE, text, "speed-levers", paired_table(LEVERS_GRIDS, ["daytona"], GRAINS, LEVERS_TAGS))
+    return replace_marked(PAGE, text, "speed-levers-stages", levers_stage_table())
 
 
 def main():
