@@ -195,9 +195,10 @@ def collect():
 
     from odec.liggghts.parsers import parse_stage_costs
 
+    sources = [(path, folders) for path, _, _, folders in STAGE_TABLES.values()]
+    sources.append((LEVERS_STAGES[0], (LEVERS_STAGES[1],)))
     written = 0
-    for path, folders in [(path, folders) for path, _, _, folders in STAGE_TABLES.values()] + [
-            (LEVERS_STAGES[0], (LEVERS_STAGES[1],))]:
+    for path, folders in sources:
         rows = []
         for campaign in folders:
             for run, record in complete_clump_runs(campaign):  # not table 7.2's spheres
@@ -212,8 +213,7 @@ def collect():
             written += 1
     if not written:
         raise SystemExit("no complete Daytona run in " + ", ".join(
-            str(folder.relative_to(REPO)) for *_, folders in STAGE_TABLES.values() for folder in folders)
-            + f", {LEVERS_STAGES[1].relative_to(REPO)}")
+            str(folder.relative_to(REPO)) for _, folders in sources for folder in folders))
 
 
 def levers_stage_table():

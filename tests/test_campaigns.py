@@ -117,11 +117,12 @@ def test_bad_campaign_files_name_the_key(tmp_path, text, message):
 def test_a_sample_with_a_clump_takes_it_in_that_dimension_only():
     # the main job's Daytona: the 20-sphere clump in 3D, the library's 2D clumps of the sample in 2D; each run is
     # planned as the campaign that has that shape alone plans it (the clump study, table 7.1), key for key
-    quick = {(r.material, r.dimension, r.sigma_kpa): r for r in plan_campaign(load_campaign(REPO / "workflows/quick.toml"))}
-    clumps = {r.sigma_kpa: r for r in plan_campaign(load_campaign(REPO / "workflows/clumps/daytona-3d-s20-i2e-3.toml"))
-              if r.assembly == 1}
-    table7_1 = {r.sigma_kpa: r for r in plan_campaign(load_campaign(REPO / "workflows/table7_1.toml"))
-                if r.material == "daytona" and r.assembly == 1}
+    def plan(name):
+        return plan_campaign(load_campaign(REPO / "workflows" / name))
+
+    quick = {(r.material, r.dimension, r.sigma_kpa): r for r in plan("quick.toml")}
+    clumps = {r.sigma_kpa: r for r in plan("clumps/daytona-3d-s20-i2e-3.toml") if r.assembly == 1}
+    table7_1 = {r.sigma_kpa: r for r in plan("table7_1.toml") if r.material == "daytona" and r.assembly == 1}
     for sigma in (150.0, 200.0):
         assert quick["daytona", 3, sigma].key == clumps[sigma].key
         assert quick["daytona", 3, sigma].source_clump_text == clumps[sigma].source_clump_text
