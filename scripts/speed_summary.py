@@ -73,6 +73,10 @@ LEVERS_GRIDS = (("table 7.2, 2e-3", 2e-3, VALIDATION / "table7_2"),
 LEVERS_TAGS = ("table 7.2", "levers")
 LEVERS_STAGES = (VALIDATION / "speed" / "stages-walls-20x-levers.csv",
                  REPO / "odec-campaigns" / "speed" / "daytona-3d-walls-20x-levers-i2e-3")
+# the walls lever alone (workflows/speed/daytona-3d-walls-20x-i2e-3.toml) against the protocol's six assemblies
+WALLS_GRIDS = (("the protocol, six assemblies, 2e-3", 2e-3, VALIDATION / "assemblies" / "daytona-3d"),
+               ("walls 20 x, six assemblies, 2e-3", 2e-3, VALIDATION / "speed" / "daytona-3d-walls-20x-i2e-3"))
+WALLS_TAGS = ("protocol", "walls 20 x")
 STAGES = VALIDATION / "speed" / "stages.csv"
 PAIRED = "daytona-3d-200kPa-a1"  # the test run at either speed on one machine
 # the stages tables: marker -> (stages file, the paired test's two speeds, the campaign folders whose complete
@@ -273,7 +277,8 @@ def page_text():
     for marker, (path, slow, fast, _) in STAGE_TABLES.items():
         text = replace_marked(PAGE, text, marker, stage_table(path, slow, fast))
     text = replace_marked(PAGE, text, "speed-levers", paired_table(LEVERS_GRIDS, ["daytona"], GRAINS, LEVERS_TAGS))
-    return replace_marked(PAGE, text, "speed-levers-stages", levers_stage_table())
+    text = replace_marked(PAGE, text, "speed-levers-stages", levers_stage_table())
+    return replace_marked(PAGE, text, "speed-walls", paired_table(WALLS_GRIDS, ["daytona"], GRAINS, WALLS_TAGS))
 
 
 def main():
