@@ -10,7 +10,6 @@ maximum shear stresses, as the report fits it) and the tests whose peak was not 
 odec's six-assembly mean from Das's mean with its Welch 95 % interval. The prose around the table is not touched.
 """
 
-import math
 import sys
 from pathlib import Path
 
@@ -23,7 +22,7 @@ sys.path.insert(0, str(REPO))
 from odec.campaigns.report import spread  # noqa: E402
 from odec.shear.analysis import friction_envelope  # noqa: E402
 from odec.shear.reference import TABLE_7_2  # noqa: E402
-from summary_tables import replace_marked  # noqa: E402  (beside this script)
+from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
 
 PAGE = REPO / "docs" / "validation" / "assemblies" / "README.md"
 FOLDER = PAGE.parent / "daytona-3d"
@@ -47,9 +46,8 @@ def assembly_angles(results):
 
 def _row(name, values, not_reached):
     mean, sd, ci = spread(values)
-    bound = "≥ " if not_reached else ""
-    interval = f" ± {ci:.1f}" if math.isfinite(ci) else ""
-    return (f"| {name} | {len(values)} | {bound}{mean:.1f}{interval} | {sd:.1f} | "
+    angle = phi_cell({"peaks_not_reached": not_reached, "phi_peak_mean_deg": mean, "phi_peak_ci95_deg": ci})
+    return (f"| {name} | {len(values)} | {angle} | {sd:.1f} | "
             f"{' '.join(f'{v:.1f}' for v in values)} | {not_reached} |")
 
 

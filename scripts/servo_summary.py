@@ -1,8 +1,9 @@
 """Rewrite the tables of the servo study (docs/validation/servo/README.md, between its ``<!-- servo -->`` and
 ``<!-- servo-1664 -->`` markers) from the committed tables: the dissertation grids as committed (the servo on each
-step's platen force: table 7.1 as first committed, servo/table7_1-step/, and table 7.2's Daytona) beside the same grids with the servo on the force's moving
-mean (servo/table7_1-window/, servo/table7_2-daytona-window/), and the 1664-grain Daytona 2D tests at 50 kPa of the
-size study (rev/daytona-2d/) beside their windowed runs (servo/daytona-2d-1664g-window/).
+step's platen force: table 7.1 as first committed, servo/table7_1-step/, and table 7.2's Daytona) beside the same
+grids with the servo on the force's moving mean (servo/table7_1-window/, servo/table7_2-daytona-window/), and the
+1664-grain Daytona 2D tests at 50 kPa of the size study (rev/daytona-2d/) beside their windowed runs
+(servo/daytona-2d-1664g-window/).
 
     .venv/bin/python scripts/servo_summary.py
 
