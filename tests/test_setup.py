@@ -315,3 +315,45 @@ def test_a_sample_prepared_as_for_another_shear_speed_changes_the_shear_stage_al
     assert fast_in.parameters["settings"]["consolidation_inertial_number"] == 4e-3
     with pytest.raises(InputError, match="consolidation_inertial_number"):
         ShearSettings(consolidation_inertial_number=float("nan"))
+
+
+@pytest.mark.parametrize("prepared_at", [None, 4e-3])
+def test_a_shear_at_its_own_time_step_changes_the_shear_stage_alone(prepared_at):
+    """shear_timestep_fraction: the preparation's inputs are the test's at timestep_fraction; the shear's steps and
+    history interval follow its own step, set once the sample is consolidated, its history about as long in time."""
+    from dataclasses import replace
+
+    def variables(inputs):
+        return dict(line.split()[1::2] for line in inputs.files["params.in"].splitlines()
+                    if line.startswith("variable"))
+
+    plain = ShearSettings(contact_model="hooke/stiffness", stiffness_n_per_m=500.0, inertial_number=2e-3,
+                          consolidation_inertial_number=prepared_at)
+    longer = replace(plain, shear_timestep_fraction=0.3)
+    plain_in, longer_in = make_input_set(plain, GrainShape.sphere()), make_input_set(longer, GrainShape.sphere())
+    a, b = variables(plain_in), variables(longer_in)
+    changed = {k for k in a.keys() | b.keys() if a.get(k) != b.get(k)}
+    assert {"dt_shear", "nhist_shear", "nshear"} <= changed <= {"dt_shear", "nhist_shear", "nshear", "nthermo"}
+    assert float(b["dt_shear"]) == pytest.approx(1.5 * float(a["dt"])) and b["dt"] == a["dt"]
+    assert int(b["nshear"]) == pytest.approx(int(a["nshear"]) / 1.5, abs=1)
+    assert int(b["nhist_shear"]) == round(int(a["nhist"]) / 1.5)
+    derived = longer_in.parameters["derived"]
+    assert derived["shear_timestep_s"] == float(b["dt_shear"]) and derived["timestep_s"] == float(a["dt"])
+    assert (derived["shear_steps"], derived["history_every"]) == (int(b["nshear"]), int(b["nhist_shear"]))
+    script = longer_in.files["in.shear"].splitlines()
+    means = [i for i, line in enumerate(script) if line.startswith("fix             avg all ave/time")]
+    step, interval, shear = (script.index(line) for line in (
+        "timestep        ${dt_shear}", "variable        nhist equal ${nhist_shear}",
+        'print           "ODEC_STAGE shear steps=${nshear} from=${step}"'))
+    consolidated = next(i for i, line in enumerate(script) if line.startswith('print           "ODEC_CONSOLIDATED '
+                                                                               'stage=test'))
+    assert consolidated < step < interval < means[1] < shear and len(means) == 2
+    assert script[means[1] - 1] == "unfix           avg" and script[means[1]] == script[means[0]]
+    # None, or the preparation's own fraction, is the test as it was: the same inputs and key
+    assert make_input_set(replace(plain, shear_timestep_fraction=0.2), GrainShape.sphere()).files == plain_in.files
+    assert "shear_timestep_fraction" not in plain_in.parameters["settings"]
+    assert longer_in.parameters["settings"]["shear_timestep_fraction"] == 0.3
+    assert plain_in.parameters["derived"]["shear_timestep_s"] is None  # one time step: no shear step of its own
+    for bad in (float("nan"), 0.0, 0.9):
+        with pytest.raises(InputError, match="shear_timestep_fraction"):
+            ShearSettings(shear_timestep_fraction=bad)

@@ -16,8 +16,8 @@ settings, validated on load. Every error names the file, the key path and what i
     [contact]    friction, preparation_friction, wall_friction, density, youngs_modulus_pa, poisson_ratio,
                  restitution, model, stiffness_n_per_m, wall_stiffness_n_per_m, platen_stiffness_n_per_m,
                  stiffness_per_layer_width
-    [numerics]   timestep_fraction, inertial_number, consolidation_inertial_number, servo_window_steps,
-                 history_rows
+    [numerics]   timestep_fraction, inertial_number, consolidation_inertial_number, shear_timestep_fraction,
+                 servo_window_steps, history_rows
     [loading]    normal_load ("stress": sigma held on the shrinking shear plane; "force": the constant vertical
                  force sigma L W, stresses over the nominal area), target_void_ratio, generation_void_ratio
                  ("settle": spheres and discs settle where the protocol would grow them), stop_after_peak,

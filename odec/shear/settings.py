@@ -214,6 +214,12 @@ class ShearSettings:
              "chunks and budget and the history interval come from its shear velocity, and only the shear runs at "
              "inertial_number (the servo's gain grows with its speed: prepared at twice the dissertation "
              "protocol's speed, a Daytona sample never consolidated; docs/validation/speed/)")
+    shear_timestep_fraction: float | None = _setting(
+        None, kind=float, low=1e-3, high=0.5, optional=True, option="--shear-timestep-fraction",
+        table="numerics", derived="timestep_fraction: the shear runs at the preparation's time step",
+        help="run only the shear at this fraction of the critical step (as timestep_fraction): the sample is "
+             "prepared at timestep_fraction, byte for byte the test's own sample, so two time steps compare on one "
+             "sample; the force means and the history keep the preparation's interval in time")
     shear_displacement_mm: float | None = _setting(
         None, kind=float, unit="mm", above=0.0, high=1e4, optional=True, key="shear_mm",
         derived="0.4 x the box length", help="shear displacement")
@@ -342,6 +348,12 @@ class ShearSettings:
                 and self.consolidation_inertial_number != self.inertial_number)
 
     @property
+    def shears_at_another_timestep(self):
+        """Whether only the shear runs at ``shear_timestep_fraction`` of the critical step, the sample prepared at
+        ``timestep_fraction`` (None, or the same fraction: the same test, with the same inputs and key)."""
+        return self.shear_timestep_fraction is not None and self.shear_timestep_fraction != self.timestep_fraction
+
+    @property
     def settles_until_rest(self):
         """Whether the settle under gravity ends once the grains are at rest (``settle_until_rest`` on a sample that
         settles; grains grown in place have no settle stage, and keep their inputs and key)."""
@@ -378,6 +390,8 @@ class ShearSettings:
             del data["servo_window_steps"]
         if not self.prepared_at_another_speed:
             del data["consolidation_inertial_number"]
+        if not self.shears_at_another_timestep:
+            del data["shear_timestep_fraction"]
         return data
 
 
@@ -399,8 +413,8 @@ def settings_in_table(table):
 
     Examples
     --------
-    >>> sorted(settings_in_table("numerics"))
-    ['consolidation_inertial_number', 'history_rows', 'inertial_number', 'servo_window_steps', 'timestep_fraction']
+    >>> print(*sorted(settings_in_table("numerics")))
+    consolidation_inertial_number history_rows inertial_number servo_window_steps shear_timestep_fraction timestep_fraction
     >>> settings_in_table("contact")["model"].name
     'contact_model'
     """

@@ -145,6 +145,7 @@ class DerivedQuantities:
     solid_volume_m3: float
     shear_steps: int
     history_every: int
+    shear_timestep_s: float | None = None  # the shear's own time step (shear_timestep_fraction); None: timestep_s
 
 
 def derive(settings, shape):
@@ -153,6 +154,8 @@ def derive(settings, shape):
     The time step is ``timestep_fraction`` of the Rayleigh time of the smallest sub-sphere under Hertz contacts,
     and of `linear_critical_timestep` (from the grains' masses and inertia) under ``hooke/stiffness``. The shear
     velocity gives the settings' inertial number I = v d50 / (H sqrt(sigma / rho)) on the estimated sample height H.
+    With ``shear_timestep_fraction``, ``timestep_s`` is the preparation's step and the shear's steps and history
+    interval come from ``shear_timestep_s``.
 
     Parameters
     ----------
@@ -196,17 +199,19 @@ def derive(settings, shape):
         fill_height = solid / (FILL_VOLUME_FRACTION[shape.is_sphere] * usable) + reach
     r_min = shape.smallest_radius * sizes.min()
     if settings.contact_model == "hertz":
-        dt = settings.timestep_fraction * rayleigh_time(r_min, settings.density, settings.youngs_modulus_pa,
-                                                         settings.poisson_ratio)
+        critical = rayleigh_time(r_min, settings.density, settings.youngs_modulus_pa, settings.poisson_ratio)
     else:
-        dt = settings.timestep_fraction * linear_critical_timestep(settings, shape)
+        critical = linear_critical_timestep(settings, shape)
+    dt = settings.timestep_fraction * critical
+    dt_shear = settings.shear_timestep_fraction * critical if settings.shears_at_another_timestep else None
     d50 = settings.gradation.d50_mm * 1e-3
     sigma = settings.sigma_kpa * 1e3
     # inertial number I = (v / H) d50 sqrt(rho / sigma)
     velocity = settings.inertial_number * estimated_height / (d50 * math.sqrt(settings.density / sigma))
-    steps = int(math.ceil(settings.shear_mm * 1e-3 / (velocity * dt)))
+    steps = int(math.ceil(settings.shear_mm * 1e-3 / (velocity * (dt_shear or dt))))
     every = max(1, steps // settings.history_rows)
-    return DerivedQuantities(dt, r_min, velocity, estimated_height, lower_height, fill_height, solid, steps, every)
+    return DerivedQuantities(dt, r_min, velocity, estimated_height, lower_height, fill_height, solid, steps, every,
+                             dt_shear)
 
 
 def layer_width_m(settings, shape):
@@ -563,10 +568,17 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     sigma = settings.sigma_kpa * 1e3
     d50 = settings.gradation.d50_mm * 1e-3
     vservo = vservo_preparation = _servo_speed(d)
-    if settings.prepared_at_another_speed:  # prepared as for a shear at consolidation_inertial_number
-        preparation = derive(replace(settings, inertial_number=settings.consolidation_inertial_number), shape)
+    if settings.prepared_at_another_speed or settings.shears_at_another_timestep:
+        # prepared as for a shear at consolidation_inertial_number, at timestep_fraction: the preparation's servo
+        # speed and history interval are that test's
+        preparation = derive(replace(settings, inertial_number=settings.consolidation_inertial_number
+                                     if settings.prepared_at_another_speed else settings.inertial_number,
+                                     shear_timestep_fraction=None), shape)
         vservo_preparation = _servo_speed(preparation)
         d = replace(d, history_every=preparation.history_every)
+    # the shear's history interval: the preparation's, or about as long in time at the shear's own time step
+    sheared = d if not settings.shears_at_another_timestep else replace(
+        d, history_every=max(1, round(d.history_every * d.timestep_s / d.shear_timestep_s)))
     cons_chunk = max(200, int(round(0.05 * d50 / (vservo_preparation * d.timestep_s))))
     cons_budget_steps = int(10.0 * (zplaten0 - zbot) / (vservo_preparation * d.timestep_s))
     params = {
@@ -602,7 +614,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
     if settings.target_void_ratio is not None:  # only then: the inputs (and keys) of other runs stay the same
         params.update(_density_variables(settings, shape, d, L, W))
     if settings.stop_after_peak:  # likewise
-        params.update(_stop_variables(settings, d, L))
+        params.update(_stop_variables(settings, sheared, L))
     if settings.settles_until_rest:  # likewise
         params["settle_chunk"] = int(math.ceil(params["settle_steps"] / SETTLE_CHUNKS))
         params["settle_max_chunks"] = SETTLE_CHUNKS
@@ -610,6 +622,9 @@ def make_input_set(settings, shape, *, source_clump_text=None):
         params["servo_window"] = settings.servo_window_steps
     if settings.prepared_at_another_speed:  # likewise: the shear's own servo speed
         params["vservo_shear"] = vservo
+    if settings.shears_at_another_timestep:  # likewise: the shear's own time step and history interval
+        params["dt_shear"] = d.shear_timestep_s
+        params["nhist_shear"] = sheared.history_every
     if settings.generation_void_ratio is not None:  # likewise
         params.update(_growth_variables(settings, shape, d, L, W, params))
     converts = converts_shape(settings, shape)
@@ -665,7 +680,7 @@ def make_input_set(settings, shape, *, source_clump_text=None):
                   # LIGGGHTS, so not part of the run key)
                   "definition": shape_record(shape)},
         "layer_width_m": W,
-        "derived": asdict(d),
+        "derived": asdict(sheared),  # the shear's history interval (the one its history is read with)
         "liggghts_variables": params,
         "seeds": {"user_seed": settings.seed, "templates": seeds[:n_templates], "distribution": seeds[n_templates],
                   "insertion": seeds[-1]},
@@ -695,7 +710,8 @@ def _script(settings, *, own_criterion_window=False, converts=False):
     (``shear_stop.in``) when it asks for that, and the consolidation criterion averaged over a window of its own
     (``cons_window`` history intervals, see `CRITERION_MIN_CHUNK_FRACTION`) when the history interval is short,
     and a servo on the platen force's moving mean (``servo_window`` steps) when the test asks for it, and the
-    shear's own servo speed (``vservo_shear``) when the sample is prepared as for another shear speed, and a
+    shear's own servo speed (``vservo_shear``) when the sample is prepared as for another shear speed, the shear's
+    own time step (``dt_shear``) when it runs at another time step than the preparation, and a
     settle in chunks that ends once the grains are at rest (``settle.in``) when it asks for that.
     Tests without any of these get the template as it is."""
     script = template_text("shear3d.in")
@@ -708,6 +724,10 @@ def _script(settings, *, own_criterion_window=False, converts=False):
         shear = _one_line(script, 'print           "ODEC_STAGE shear')
         script = script.replace(shear, "# (odec: prepared as for another shear speed; the shear's servo saturates at "
                                        "its own speed)\n" + servo.replace("${vservo}", "${vservo_shear}") + shear)
+    if settings.shears_at_another_timestep:  # the preparation ran at dt; the shear runs at dt_shear
+        shear = _one_line(script, 'print           "ODEC_STAGE shear')
+        means = _one_line(script, "fix             avg all ave/time 1 ${nhist} ${nhist}")
+        script = script.replace(shear, _SHEAR_TIMESTEP_LINES + "unfix           avg\n" + means + shear)
     if settings.target_void_ratio is not None:
         line = _one_line(script, 'print           "ODEC_CONSOLIDATED stage=preparation')
         script = script.replace(line, line + "include         density.in\n")
@@ -737,6 +757,16 @@ _CRITERION_LINES = """\
 # over the last cons_window intervals, one whole chunk: a limit cycle of the chunk's period averages out)
 fix             avg_cons all ave/time 1 ${nhist} ${nhist} f_platen[3] ave window ${cons_window}
 variable        ferr_avg equal 1.0-f_avg_cons/(${sigma}*${W}*(${L}-${area_shrink}*f_upper[7]))
+"""
+
+
+# shear_timestep_fraction: the shear's own time step, set once the sample is consolidated; its history and force
+# means (fix avg, defined again) keep about the preparation's interval in time, nhist_shear steps
+_SHEAR_TIMESTEP_LINES = """\
+# (odec: the sample was prepared at the time step dt; only the shear runs at dt_shear, its history and force means
+# every nhist_shear steps, about the preparation's interval in time)
+timestep        ${dt_shear}
+variable        nhist equal ${nhist_shear}
 """
 
 
