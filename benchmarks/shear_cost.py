@@ -21,6 +21,7 @@ quasi-static for the clumps), and the clump and ranks levers are that.
     .venv/bin/python benchmarks/shear_cost.py [--grains 200 --box-mm 2 --shear-mm 0.3 --levers base walls-10x]
     .venv/bin/python benchmarks/shear_cost.py --levers current clump-s30 clump-s20 clump-s10
     .venv/bin/python benchmarks/shear_cost.py --workers 1 --levers current ranks-2
+    .venv/bin/python benchmarks/shear_cost.py --levers current walls-20x shear-step-0.224
 """
 
 import argparse
@@ -59,6 +60,10 @@ CLUMPS = Path(__file__).resolve().parents[1] / "workflows" / "clumps"
 for _spheres in (30, 20, 10):
     LEVERS[f"clump-s{_spheres}"] = (f"table 7.8's clump re-clumped in {_spheres} spheres instead of 39",
                                     ["--particles", str(CLUMPS / f"daytona-3d-s{_spheres}.multisphere")], {})
+# issue 18's levers on the protocol as it is (docs/validation/speed/ measures each on a whole grid)
+LEVERS["walls-20x"] = ("walls 20 x the grain contact instead of 40 x (current)", ["--wall-stiffness", "10000"], {})
+LEVERS["shear-step-0.224"] = ("only the shear at 0.224 of the critical step, the walls' normal limit, prepared at "
+                              "0.2 (current)", ["--shear-timestep-fraction", "0.224"], {})
 # one test on both cores (mpirun -np 2): compare with "current" one at a time, --workers 1
 LEVERS["ranks-2"] = ("the dissertation protocol on 2 MPI ranks (run with --workers 1: one test on the machine)",
                      ["--ranks", "2"], {})
@@ -100,7 +105,8 @@ def run_lever(name, out, args):
     full_shear_s = float(shear["seconds"]) * scale * FULL_SHEAR_MM / args.shear_mm
     return {
         "lever": name, "failed": "",
-        "dt_s": params["derived"]["timestep_s"],
+        # the shear's time step (its own, shear_timestep_fraction, when it has one)
+        "dt_s": params["derived"].get("shear_timestep_s") or params["derived"]["timestep_s"],
         "steps_per_mm": params["derived"]["shear_steps"] / args.shear_mm,
         "subsphere_steps_per_s": float(shear["atom_steps"] / shear["seconds"]),
         "preparation_s": preparation_s, "shear_s": float(shear["seconds"]), "wall_s": wall,

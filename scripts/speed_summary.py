@@ -8,6 +8,10 @@ protocol's 3D shear went to 2e-3), half as fast (speed/daytona-3d-i2e-3/, speed/
 ``<!-- speed-size -->`` markers, the size study's 1600-clump Daytona row (rev/daytona-3d/, at 4e-3) beside the same
 samples sheared at 2e-3 (speed/daytona-3d-1600g-i2e-3/), and between ``<!-- speed-2d -->`` markers table 7.1's
 quasi-2D grid at 4e-3 (servo/table7_1-window/) beside the same samples sheared at 2e-3 (speed/table7_1-i2e-3/).
+Issue 18's levers: between ``<!-- speed-levers -->`` markers the three together beside table 7.2, between
+``<!-- speed-walls -->`` the walls alone beside the protocol's six assemblies (with the Welch difference of the
+angles) and between ``<!-- speed-shear-step -->`` table 7.2's samples sheared at a longer step beside table 7.2
+(with the difference paired on the samples).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
     .venv/bin/python scripts/speed_summary.py --collect   # first the stages files, from the run folders
@@ -77,6 +81,12 @@ LEVERS_STAGES = (VALIDATION / "speed" / "stages-walls-20x-levers.csv",
 WALLS_GRIDS = (("the protocol, six assemblies, 2e-3", 2e-3, VALIDATION / "assemblies" / "daytona-3d"),
                ("walls 20 x, six assemblies, 2e-3", 2e-3, VALIDATION / "speed" / "daytona-3d-walls-20x-i2e-3"))
 WALLS_TAGS = ("protocol", "walls 20 x")
+# the time-step lever alone, on one sample (workflows/speed/daytona-3d-shear-step-0224-i2e-3.toml): table 7.2's
+# samples, only their shear at 0.224 of the critical step instead of 0.2
+STEP_GRIDS = (("table 7.2, 2e-3", 2e-3, VALIDATION / "table7_2"),
+              ("the shear at 0.224 of the critical step, 2e-3", 2e-3,
+               VALIDATION / "speed" / "daytona-3d-shear-step-0224-i2e-3"))
+STEP_TAGS = ("step 0.2", "shear step 0.224")
 STAGES = VALIDATION / "speed" / "stages.csv"
 PAIRED = "daytona-3d-200kPa-a1"  # the test run at either speed on one machine
 # the stages tables: marker -> (stages file, the paired test's two speeds, the campaign folders whose complete
@@ -163,11 +173,53 @@ def _speed(inertial):
     return f"{mantissa}e{int(exponent)}"
 
 
-def paired_table(grids, materials, grains, tags=None):
+def assembly_angles(runs, stresses):
+    """Each assembly's φ peak (degrees) from a grid's ``results.csv`` rows, as the report fits it (its accepted
+    tests, an envelope through the origin), for the assemblies whose accepted tests cover all ``stresses``."""
+    from odec.shear import analysis
+
+    angles = {}
+    for assembly, tests in runs[runs["accepted"]].groupby("assembly"):
+        if set(tests["sigma_kpa"]) == set(stresses):
+            angles[assembly] = analysis.friction_envelope(
+                tests["sigma_kpa"], tests["tau_peak_kpa"], tests["tau_residual_kpa"],
+                tests["dilation_angle_deg"]).phi_peak_deg
+    return angles
+
+
+def difference_line(before, after, tags, same_samples):
+    """The difference of two grids' φ peak (``after`` minus ``before``, their `_grid` values) over their complete
+    assemblies, with its 95 % interval, as one line: paired assembly by assembly when the grids shear the same
+    samples (``same_samples``), else the difference of the means (Welch)."""
+    from scipy import stats
+
+    stresses = sorted(set(before[1]["sigma_kpa"]) | set(after[1]["sigma_kpa"]))
+    a, b = assembly_angles(before[1], stresses), assembly_angles(after[1], stresses)
+    if same_samples:
+        common = sorted(a.keys() & b.keys())
+        if len(common) < 2:
+            return f"φ peak, {tags[1]} - {tags[0]}: fewer than two assemblies done in both."
+        test = stats.ttest_rel([b[k] for k in common], [a[k] for k in common])
+        how = f"paired over the {len(common)} assemblies' samples, p = {test.pvalue:.2f}"
+        mean = sum(b[k] - a[k] for k in common) / len(common)
+    else:
+        if len(a) < 2 or len(b) < 2:
+            return f"φ peak, {tags[1]} - {tags[0]}: fewer than two assemblies done in one grid."
+        test = stats.ttest_ind(list(b.values()), list(a.values()), equal_var=False)
+        how = f"difference of the means of {len(b)} and {len(a)} assemblies, Welch, {test.df:.1f} degrees of " \
+              f"freedom, p = {test.pvalue:.2f}"
+        mean = sum(b.values()) / len(b) - sum(a.values()) / len(a)
+    interval = test.confidence_interval(0.95)
+    return (f"φ peak, {tags[1]} - {tags[0]}: {mean:+.1f} ± {(interval.high - interval.low) / 2:.1f} degrees "
+            f"(95 % interval; {how}).")
+
+
+def paired_table(grids, materials, grains, tags=None, difference=None):
     """Two grids of ``grains`` grains side by side for each of ``materials``, then test by test (the faster grid's
     test against the slower one's on the same sample), as a list of lines. ``grids`` is ((name, inertial number,
     folder) of the grid at the preparation's speed, the same of the grid at another speed); ``tags`` names the two
-    in the test-by-test columns (default: their inertial numbers)."""
+    in the test-by-test columns (default: their inertial numbers). ``difference`` ("paired": the same samples,
+    "welch": other samples) adds the line of `difference_line` per material."""
     found = {(material, name): _grid(folder, material, grains)
              for material in materials for name, _, folder in grids}
     lines = _grid_rows((material, name, inertial, found[material, name])
@@ -189,6 +241,10 @@ def paired_table(grids, materials, grains, tags=None):
                          f"{base.displacement_at_peak_mm:.2f} / {run.displacement_at_peak_mm:.2f} | "
                          f"{reached_cell(base)} | {reached_cell(run)} | "
                          f"{base.void_ratio_consolidated:.4f} / {run.void_ratio_consolidated:.4f} |")
+    for material in materials if difference else ():
+        slow, fast = found[material, slow_name], found[material, fast_name]
+        if slow is not None and fast is not None:
+            lines += ["", difference_line(slow, fast, (slow_i, fast_i), difference == "paired")]
     return lines
 
 
@@ -278,7 +334,10 @@ def page_text():
         text = replace_marked(PAGE, text, marker, stage_table(path, slow, fast))
     text = replace_marked(PAGE, text, "speed-levers", paired_table(LEVERS_GRIDS, ["daytona"], GRAINS, LEVERS_TAGS))
     text = replace_marked(PAGE, text, "speed-levers-stages", levers_stage_table())
-    return replace_marked(PAGE, text, "speed-walls", paired_table(WALLS_GRIDS, ["daytona"], GRAINS, WALLS_TAGS))
+    text = replace_marked(PAGE, text, "speed-walls",
+                          paired_table(WALLS_GRIDS, ["daytona"], GRAINS, WALLS_TAGS, difference="welch"))
+    return replace_marked(PAGE, text, "speed-shear-step",
+                          paired_table(STEP_GRIDS, ["daytona"], GRAINS, STEP_TAGS, difference="paired"))
 
 
 def main():
