@@ -20,7 +20,8 @@ angles) and between ``<!-- speed-shear-step -->`` table 7.2's samples sheared at
 complete Daytona run on this machine of the campaign folders of `STAGE_TABLES`: the fast grid
 (odec-campaigns/speed/daytona-3d-i8e-3) and table 7.2 at 4e-3 (odec-campaigns/speed/table7_2-i4e-3) for stages.csv
 (the ``<!-- speed-stages -->`` table), and table 7.2's folder (odec-campaigns/table7_2, its runs at 8e-3 and at
-2e-3) for stages-2e-3.csv (``<!-- speed-stages-now -->``). A file whose folders are absent is left as it is. The
+2e-3) for stages-2e-3.csv (``<!-- speed-stages-now -->``), and each lever grid's folder for its stages file
+(`LEVER_STAGES`). A file whose folders are absent is left as it is. The
 prose around the tables is not touched.
 """
 
@@ -75,8 +76,15 @@ LEVERS_GRIDS = (("table 7.2, 2e-3", 2e-3, VALIDATION / "table7_2"),
                 ("walls 20 x, the walls' normal time step, settled until at rest, 2e-3", 2e-3,
                  VALIDATION / "speed" / "daytona-3d-walls-20x-levers-i2e-3"))
 LEVERS_TAGS = ("table 7.2", "levers")
-LEVERS_STAGES = (VALIDATION / "speed" / "stages-walls-20x-levers.csv",
-                 REPO / "odec-campaigns" / "speed" / "daytona-3d-walls-20x-levers-i2e-3")
+# the stages of each lever grid's runs against table 7.2's at 2e-3 (stages-2e-3.csv): marker -> (the grid's tag, its
+# stages file, the campaign folder --collect reads it from)
+LEVER_STAGES = {
+    "speed-levers-stages": ("levers", VALIDATION / "speed" / "stages-walls-20x-levers.csv",
+                            REPO / "odec-campaigns" / "speed" / "daytona-3d-walls-20x-levers-i2e-3"),
+    "speed-walls-stages": ("walls 20 x", VALIDATION / "speed" / "stages-walls-20x.csv",
+                           REPO / "odec-campaigns" / "speed" / "daytona-3d-walls-20x-i2e-3"),
+    "speed-shear-step-stages": ("shear step 0.224", VALIDATION / "speed" / "stages-shear-step-0224.csv",
+                                REPO / "odec-campaigns" / "speed" / "daytona-3d-shear-step-0224-i2e-3")}
 # the walls lever alone (workflows/speed/daytona-3d-walls-20x-i2e-3.toml) against the protocol's six assemblies
 WALLS_GRIDS = (("the protocol, six assemblies, 2e-3", 2e-3, VALIDATION / "assemblies" / "daytona-3d"),
                ("walls 20 x, six assemblies, 2e-3", 2e-3, VALIDATION / "speed" / "daytona-3d-walls-20x-i2e-3"))
@@ -256,7 +264,7 @@ def collect():
     from odec.liggghts.parsers import parse_stage_costs
 
     sources = [(path, folders) for path, _, _, folders in STAGE_TABLES.values()]
-    sources.append((LEVERS_STAGES[0], (LEVERS_STAGES[1],)))
+    sources += [(path, (folder,)) for _, path, folder in LEVER_STAGES.values()]
     written = 0
     for path, folders in sources:
         rows = []
@@ -276,16 +284,17 @@ def collect():
             str(folder.relative_to(REPO)) for _, folders in sources for folder in folders))
 
 
-def levers_stage_table():
+def lever_stage_table(tag, path):
     """Mean steps and LIGGGHTS seconds per stage of a test of table 7.2's Daytona grid at 2e-3 (``stages-2e-3.csv``)
-    and of the levers' grid (`LEVERS_STAGES`), and their ratio, as a list of lines."""
-    lines = ["| stage | steps, table 7.2 | steps, levers | levers / table 7.2 | s, table 7.2 | s, levers |",
+    and of a lever's grid (its stages file ``path``, its grid ``tag``, `LEVER_STAGES`), and their ratio, as a list
+    of lines."""
+    lines = [f"| stage | steps, table 7.2 | steps, {tag} | {tag} / table 7.2 | s, table 7.2 | s, {tag} |",
              "| --- | --- | --- | --- | --- | --- |"]
-    if not LEVERS_STAGES[0].exists():
+    if not path.exists():
         return lines + ["| not measured yet | | | | | |"]
     before = pd.read_csv(VALIDATION / "speed" / "stages-2e-3.csv")
     before = before[before["inertial_number"] == 2e-3]
-    after = pd.read_csv(LEVERS_STAGES[0])
+    after = pd.read_csv(path)
     means = [table[table["stage"] != "insert"].groupby("stage", sort=False)[["steps", "seconds"]].mean()
              for table in (before, after)]
     for stage in list(means[0].index) + ["in all"]:
@@ -333,7 +342,8 @@ def page_text():
     for marker, (path, slow, fast, _) in STAGE_TABLES.items():
         text = replace_marked(PAGE, text, marker, stage_table(path, slow, fast))
     text = replace_marked(PAGE, text, "speed-levers", paired_table(LEVERS_GRIDS, ["daytona"], GRAINS, LEVERS_TAGS))
-    text = replace_marked(PAGE, text, "speed-levers-stages", levers_stage_table())
+    for marker, (tag, path, _) in LEVER_STAGES.items():
+        text = replace_marked(PAGE, text, marker, lever_stage_table(tag, path))
     text = replace_marked(PAGE, text, "speed-walls",
                           paired_table(WALLS_GRIDS, ["daytona"], GRAINS, WALLS_TAGS, difference="welch"))
     return replace_marked(PAGE, text, "speed-shear-step",
