@@ -296,3 +296,23 @@ def test_a_sample_prepared_as_for_another_shear_speed_is_that_speeds_sample(tmp_
     assert abs(len(fast.history) - len(slow.history) / 2) <= 1  # so half the rows for half the steps
     assert fast.row()["sheared_mm"] == pytest.approx(slow.row()["sheared_mm"], rel=0.02)
     assert fast.row()["sigma_error_pct"] == pytest.approx(0.0, abs=5.0)
+
+
+def test_a_shear_at_its_own_time_step_starts_from_the_tests_own_sample(tmp_path):
+    """shear_timestep_fraction: the sample is the one the test at timestep_fraction consolidates, byte for byte;
+    only the shear runs at the longer step: fewer steps for the same displacement, a history as long in time."""
+    shape, _ = load_shape("spheres")
+    base = dict(TINY, sigma_kpa=100.0, seed=1)
+    plain = run_shear_test(ShearSettings(**base), shape, tmp_path / "plain")
+    longer = run_shear_test(ShearSettings(**base, shear_timestep_fraction=0.3), shape, tmp_path / "longer")
+    dump = "consolidated.dump"
+    assert (longer.run_dir / dump).read_bytes() == (plain.run_dir / dump).read_bytes()
+    assert (longer.run_dir / "final.dump").read_bytes() != (plain.run_dir / "final.dump").read_bytes()
+    derived = {name: json.loads((r.run_dir / "parameters.json").read_text())["derived"]
+               for name, r in (("plain", plain), ("longer", longer))}
+    assert derived["longer"]["shear_timestep_s"] == pytest.approx(1.5 * derived["plain"]["timestep_s"])
+    assert derived["longer"]["shear_steps"] == pytest.approx(derived["plain"]["shear_steps"] / 1.5, abs=1)
+    assert abs(len(longer.history) - len(plain.history)) <= 2  # rows as long in time
+    assert longer.row()["sheared_mm"] == pytest.approx(plain.row()["sheared_mm"], rel=0.02)
+    assert longer.row()["sigma_error_pct"] == pytest.approx(0.0, abs=5.0)
+    assert longer.row()["tau_peak_kpa"] == pytest.approx(plain.row()["tau_peak_kpa"], rel=0.3)
