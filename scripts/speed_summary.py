@@ -10,7 +10,8 @@ samples sheared at 2e-3 (speed/daytona-3d-1600g-i2e-3/), and between ``<!-- spee
 quasi-2D grid at 4e-3 (servo/table7_1-window/) beside the same samples sheared at 2e-3 (speed/table7_1-i2e-3/).
 Issue 18's levers: between ``<!-- speed-levers -->`` markers the three together beside table 7.2, between
 ``<!-- speed-walls -->`` the walls alone beside the protocol's six assemblies (with the Welch difference of the
-angles), between ``<!-- speed-walls-spheres -->`` the same on table 7.2's spheres, and between ``<!-- speed-shear-step -->`` table 7.2's samples sheared at a longer step beside table 7.2
+angles), between ``<!-- speed-walls-spheres -->`` the same on table 7.2's spheres, between
+``<!-- speed-settle -->`` the settle to rest alone beside the six assemblies, and between ``<!-- speed-shear-step -->`` table 7.2's samples sheared at a longer step beside table 7.2
 (with the difference paired on the samples).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
@@ -83,6 +84,8 @@ LEVER_STAGES = {
                             REPO / "odec-campaigns" / "speed" / "daytona-3d-walls-20x-levers-i2e-3"),
     "speed-walls-stages": ("walls 20 x", VALIDATION / "speed" / "stages-walls-20x.csv",
                            REPO / "odec-campaigns" / "speed" / "daytona-3d-walls-20x-i2e-3"),
+    "speed-settle-stages": ("settle to rest", VALIDATION / "speed" / "stages-settle-rest.csv",
+                            REPO / "odec-campaigns" / "speed" / "daytona-3d-settle-rest-i2e-3"),
     "speed-shear-step-stages": ("shear step 0.224", VALIDATION / "speed" / "stages-shear-step-0224.csv",
                                 REPO / "odec-campaigns" / "speed" / "daytona-3d-shear-step-0224-i2e-3")}
 # the walls lever alone (workflows/speed/daytona-3d-walls-20x-i2e-3.toml) against the protocol's six assemblies
@@ -92,6 +95,11 @@ WALLS_TAGS = ("protocol", "walls 20 x")
 # and on table 7.2's spheres (workflows/speed/spheres-3d-walls-20x-i2e-3.toml), seed by seed
 WALLS_SPHERES_GRIDS = (("table 7.2, 2e-3", 2e-3, VALIDATION / "table7_2"),
                        ("walls 20 x, 2e-3", 2e-3, VALIDATION / "speed" / "spheres-3d-walls-20x-i2e-3"))
+# the settle to rest alone (workflows/speed/daytona-3d-settle-rest-i2e-3.toml) against the protocol's six assemblies
+SETTLE_GRIDS = (("the protocol, six assemblies, 2e-3", 2e-3, VALIDATION / "assemblies" / "daytona-3d"),
+                ("settled until at rest, six assemblies, 2e-3", 2e-3,
+                 VALIDATION / "speed" / "daytona-3d-settle-rest-i2e-3"))
+SETTLE_TAGS = ("protocol", "settle to rest")
 # the time-step lever alone, on one sample (workflows/speed/daytona-3d-shear-step-0224-i2e-3.toml): table 7.2's
 # samples, only their shear at 0.224 of the critical step instead of 0.2
 STEP_GRIDS = (("table 7.2, 2e-3", 2e-3, VALIDATION / "table7_2"),
@@ -351,6 +359,8 @@ def page_text():
                           paired_table(WALLS_GRIDS, ["daytona"], GRAINS, WALLS_TAGS, difference="welch"))
     text = replace_marked(PAGE, text, "speed-walls-spheres",
                           paired_table(WALLS_SPHERES_GRIDS, ["spheres"], GRAINS, WALLS_TAGS, difference="welch"))
+    text = replace_marked(PAGE, text, "speed-settle",
+                          paired_table(SETTLE_GRIDS, ["daytona"], GRAINS, SETTLE_TAGS, difference="welch"))
     return replace_marked(PAGE, text, "speed-shear-step",
                           paired_table(STEP_GRIDS, ["daytona"], GRAINS, STEP_TAGS, difference="paired"))
 
