@@ -20,28 +20,13 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from odec.campaigns.report import spread  # noqa: E402
-from odec.shear.analysis import friction_envelope  # noqa: E402
 from odec.shear.reference import TABLE_7_2  # noqa: E402
-from summary_tables import phi_cell, replace_marked  # noqa: E402  (beside this script)
+from summary_tables import assembly_angles, phi_cell, replace_marked  # noqa: E402  (beside this script)
 
 PAGE = REPO / "docs" / "validation" / "assemblies" / "README.md"
 FOLDER = PAGE.parent / "daytona-3d"
 MATERIAL, DISSERTATION = "daytona", "Daytona Beach sand"
 ROWS = (("seeds 1-3 (table 7.2's runs)", (1, 2, 3)), ("seeds 4-6", (4, 5, 6)), ("seeds 1-6", (1, 2, 3, 4, 5, 6)))
-
-
-def assembly_angles(results):
-    """Each complete assembly's phi peak (degrees), by seed, and its tests whose peak was not reached."""
-    results = results[(results["material"] == MATERIAL) & results["accepted"].astype(bool)]
-    stresses = results["sigma_kpa"].nunique()
-    angles = {}
-    for seed, tests in results.groupby("seed"):
-        if len(tests) < stresses:  # an assembly that is not complete has no angle yet
-            continue
-        envelope = friction_envelope(tests["sigma_kpa"], tests["tau_peak_kpa"], tests["tau_residual_kpa"],
-                                     tests["dilation_angle_deg"])
-        angles[int(seed)] = (envelope.phi_peak_deg, int((~tests["peak_reached"].astype(bool)).sum()))
-    return angles
 
 
 def _row(name, values, not_reached):
@@ -53,7 +38,8 @@ def _row(name, values, not_reached):
 
 def assemblies_table():
     """The page's table and the comparison with Das, as a list of lines."""
-    angles = assembly_angles(pd.read_csv(FOLDER / "results.csv", dtype={"key": str}))
+    results = pd.read_csv(FOLDER / "results.csv", dtype={"key": str})
+    angles = assembly_angles(results[results["material"] == MATERIAL])  # assembly k is seed k
     lines = ["| assemblies | done | φ peak (°, mean ± 95 % CI) | standard deviation (°) | per assembly (°) "
              "| peaks not reached |", "| --- | --- | --- | --- | --- | --- |"]
     for name, seeds in ROWS:

@@ -11,8 +11,9 @@ quasi-2D grid at 4e-3 (servo/table7_1-window/) beside the same samples sheared a
 Issue 18's levers: between ``<!-- speed-levers -->`` markers the three together beside table 7.2, between
 ``<!-- speed-walls -->`` the walls alone beside the protocol's six assemblies (with the Welch difference of the
 angles), between ``<!-- speed-walls-spheres -->`` the same on table 7.2's spheres, between
-``<!-- speed-settle -->`` the settle to rest alone beside the six assemblies, and between ``<!-- speed-shear-step -->`` table 7.2's samples sheared at a longer step beside table 7.2
-(with the difference paired on the samples).
+``<!-- speed-settle -->`` the settle to rest alone beside the six assemblies, and between
+``<!-- speed-shear-step -->`` table 7.2's samples sheared at a longer step beside table 7.2 (with the difference
+paired on the samples).
 
     .venv/bin/python scripts/speed_summary.py             # the tables, from the committed files
     .venv/bin/python scripts/speed_summary.py --collect   # first the stages files, from the run folders
@@ -36,8 +37,8 @@ from odec.shear.protocols import PREPARATION_INERTIAL_NUMBER  # 4e-3: every grid
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from summary_tables import (committed_grid, complete_clump_runs, grid_cells, reached_cell,  # noqa: E402
-                            replace_marked, rewrite_page)  # (beside this script)
+from summary_tables import (assembly_angles, committed_grid, complete_clump_runs, grid_cells,  # noqa: E402
+                            reached_cell, replace_marked, rewrite_page)  # (beside this script)
 
 VALIDATION = REPO / "docs" / "validation"
 PAGE = VALIDATION / "speed" / "README.md"
@@ -192,20 +193,6 @@ def _speed(inertial):
     return f"{mantissa}e{int(exponent)}"
 
 
-def assembly_angles(runs, stresses):
-    """Each assembly's φ peak (degrees) from a grid's ``results.csv`` rows, as the report fits it (its accepted
-    tests, an envelope through the origin), for the assemblies whose accepted tests cover all ``stresses``."""
-    from odec.shear import analysis
-
-    angles = {}
-    for assembly, tests in runs[runs["accepted"]].groupby("assembly"):
-        if set(tests["sigma_kpa"]) == set(stresses):
-            angles[assembly] = analysis.friction_envelope(
-                tests["sigma_kpa"], tests["tau_peak_kpa"], tests["tau_residual_kpa"],
-                tests["dilation_angle_deg"]).phi_peak_deg
-    return angles
-
-
 def difference_line(before, after, tags, same_samples):
     """The difference of two grids' φ peak (``after`` minus ``before``, their `_grid` values) over their complete
     assemblies, with its 95 % interval, as one line: paired assembly by assembly when the grids shear the same
@@ -213,7 +200,7 @@ def difference_line(before, after, tags, same_samples):
     from scipy import stats
 
     stresses = sorted(set(before[1]["sigma_kpa"]) | set(after[1]["sigma_kpa"]))
-    a, b = assembly_angles(before[1], stresses), assembly_angles(after[1], stresses)
+    a, b = ({k: phi for k, (phi, _) in assembly_angles(grid[1], stresses).items()} for grid in (before, after))
     if same_samples:
         common = sorted(a.keys() & b.keys())
         if len(common) < 2:

@@ -1,7 +1,7 @@
 """Pieces the validation summaries (scripts/size_summary.py, scripts/calibration_summary.py, ...) share: the angle
-cell of a report's ``angles.csv`` row, the "peak reached" cell of a ``results.csv`` row, a grid's cells, the
-complete clump runs of a campaign folder, the rewriting of a Markdown table between ``<!-- NAME -->`` markers and
-the command line that rewrites a page."""
+cell of a report's ``angles.csv`` row, each assembly's angle from a ``results.csv``, the "peak reached" cell of a
+``results.csv`` row, a grid's cells, the complete clump runs of a campaign folder, the rewriting of a Markdown table
+between ``<!-- NAME -->`` markers and the command line that rewrites a page."""
 
 import json
 import math
@@ -9,7 +9,7 @@ import re
 
 import pandas as pd
 
-from odec.shear.analysis import maximum_at_the_end
+from odec.shear.analysis import friction_envelope, maximum_at_the_end
 
 
 def phi_cell(angles):
@@ -20,6 +20,24 @@ def phi_cell(angles):
     bound = "" if get("peaks_not_reached") == 0 else "≥ "
     ci = get("phi_peak_ci95_deg")
     return f"{bound}{get('phi_peak_mean_deg'):.1f}" + (f" ± {ci:.1f}" if math.isfinite(ci) else "")
+
+
+def assembly_angles(results, stresses=None):
+    """Each assembly's φ peak (degrees) and its tests whose peak was not reached, from one material's rows of a
+    ``results.csv``, as the report fits it (its accepted tests, an envelope through the origin), for the assemblies
+    whose accepted tests cover every one of ``stresses`` (default: every stress of the accepted tests).
+
+    Returns a dict: assembly -> (φ peak, tests not at their peak)."""
+    accepted = results[results["accepted"].astype(bool)]
+    stresses = set(accepted["sigma_kpa"]) if stresses is None else set(stresses)
+    angles = {}
+    for assembly, tests in accepted.groupby("assembly"):
+        if set(tests["sigma_kpa"]) != stresses:  # an assembly that is not complete has no angle yet
+            continue
+        envelope = friction_envelope(tests["sigma_kpa"], tests["tau_peak_kpa"], tests["tau_residual_kpa"],
+                                     tests["dilation_angle_deg"])
+        angles[int(assembly)] = (envelope.phi_peak_deg, int((~tests["peak_reached"].astype(bool)).sum()))
+    return angles
 
 
 def reached_cell(row):
